@@ -1,0 +1,11 @@
+# Debian packages through CPack (cpack -G DEB in a build folder).
+set(CPACK_PACKAGE_NAME "paper-puppet")
+set(CPACK_PACKAGE_VENDOR "Paper Puppet")
+set(CPACK_PACKAGE_CONTACT "Paper Puppet maintainers <maintainers@paper-puppet.invalid>")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "${PROJECT_DESCRIPTION}")
+set(CPACK_RESOURCE_FILE_LICENSE "${PROJECT_SOURCE_DIR}/LICENSE")
+set(CPACK_GENERATOR "DEB")
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_SECTION "misc")
+include(CPack)

@@ -1,0 +1,43 @@
+#pragma once
+
+// Per-frame and per-drawing code does not throw: it returns a Result the caller must look at.
+
+#include <string>
+#include <utility>
+
+#include <tl/expected.hpp>
+
+namespace puppet {
+
+enum class Errc {
+    InvalidArgument,  // a caller passed something out of range
+    ParseError,       // a text or binary file does not follow its format
+    Corrupt,          // a checksum or an invariant of stored data does not hold
+    Unsupported,      // a valid file of a version or kind we do not read
+    TooLarge,         // input beyond a safety limit (file size, joints, frames, pixels)
+    NotFound,         // a file, device or named item is missing
+    IoError,          // the operating system refused a read or a write
+    NoFigure,         // a drawing in which no usable figure was found
+    BadImage,         // a photo that cannot be used (too dark, blurred, no page, ...)
+    DeviceError,      // a device failed or went away
+    Internal,         // a bug: an invariant of our own code
+};
+
+struct Error {
+    Errc code = Errc::Internal;
+    std::string message;
+};
+
+template <class T>
+using Result = tl::expected<T, Error>;
+
+// Result<void> for operations that only succeed or fail.
+using Status = tl::expected<void, Error>;
+
+inline tl::unexpected<Error> fail(Errc code, std::string message) {
+    return tl::unexpected<Error>(Error{code, std::move(message)});
+}
+
+const char* name(Errc code);
+
+}  // namespace puppet

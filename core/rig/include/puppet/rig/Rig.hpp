@@ -1,0 +1,97 @@
+#pragma once
+
+// The 2.5D character rig (paper section 3.2; spec section 2): read-only once built, shared by
+// every character instance that shows this drawing.
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/mat3x3.hpp>
+#include <glm/vec2.hpp>
+#include <opencv2/core.hpp>
+
+#include <puppet/annotation/Annotation.hpp>
+#include <puppet/base/Joints.hpp>
+#include <puppet/deform/Arap.hpp>
+
+namespace puppet::rig {
+
+// Character coordinates C (spec section 0): pixels, x right, y up, origin at the rest root
+// keypoint of the drawing: c = (x - x_root, y_root - y).
+
+struct Mesh {
+    std::vector<glm::dvec2> rest;                    // #V, C coordinates
+    std::vector<glm::vec2> uv;                       // #V, texture coordinates, v down
+    std::vector<std::array<std::uint32_t, 3>> triangles;  // #F, counter-clockwise in C
+    std::array<std::int32_t, kJointCount> handle{};  // vertex of each joint, -1 if dropped;
+                                                     // root and hip share one vertex
+    std::vector<std::uint8_t> triBone;   // #F: distal joint (puppet::Joint) of the driving bone
+    std::vector<float> triBoneDist;      // #F: geodesic distance (px) to that bone
+    std::vector<std::int16_t> triSeg;    // #F: silhouette segment id at the centroid, -1 root
+};
+
+// A base mesh for one combination of foot orientations (drawing-left foot, drawing-right foot).
+struct FootKey {
+    Dir dl = Dir::None;
+    Dir dr = Dir::None;
+};
+
+struct Variant {
+    FootKey feet;
+    int textureFront = -1;  // index into Rig::textures
+    int textureBack = -1;
+    Mesh mesh;
+    std::vector<std::uint32_t> handleVertices;  // ARAP handle order: distinct handle vertices
+    std::vector<std::int8_t> handleJoint;       // joint of each handle (root for root+hip)
+    deform::ArapData arap;
+};
+
+// One layer per part region (spec 2.8, 3.9).
+struct PartLayer {
+    int partId = 0;
+    int parentLayer = -1;       // index in View::parts, -1 when attached to the body
+    int maskedAncestor = -1;    // enclosed clipping reference: layer index, or -1 ...
+    int enclosingSegment = -1;  // ... with this segment id (-1 with -1 above: the whole figure)
+    int texture = -1;           // layer texture, -1 for a mask-less group
+    cv::Rect box;               // layer texture's placement, view image px
+    glm::dvec2 anchor{};        // C coordinates
+    Dir effDir = Dir::None;     // direction after mirroring into this view
+    bool mirrored = false;
+    annotation::Translate translate = annotation::Translate::None;
+    bool enclosed = false;
+    bool hideOnBack = false;
+    glm::dmat3 keyLeft{1.0};   // transform at theta = pi/2, anchor-relative
+    glm::dmat3 keyRight{1.0};  // transform at theta = 3pi/2
+    int attachSegment = -1;    // segment the anchor lies in
+};
+
+struct View {
+    Dir side = Dir::Left;
+    std::array<glm::dvec2, kJointCount> joints{};  // rest keypoints, C coordinates
+    // Joints of each drawing-side limb: limbs[Limb::LeftArm] is the drawing-left arm's
+    // {shoulder, elbow, hand} (spec 2.3), likewise legs {hip, knee, foot}.
+    std::array<std::array<Joint, 3>, kLimbCount> limbs{};
+    std::vector<Variant> variants;  // 1, 2 or 4
+    std::vector<PartLayer> parts;   // parents before children
+};
+
+struct Texture {
+    cv::Mat4b rgba;  // BGRA as OpenCV stores it, straight alpha
+};
+
+struct Rig {
+    std::string name;
+    std::array<View, 2> views;  // [0] left view, [1] right view
+    std::vector<Texture> textures;
+    cv::Size imageSize;         // the drawing's size in px
+    glm::dvec2 rootPx{};        // rest root in drawing px (C origin)
+    double heightPx = 0;        // figure mask height
+    double legLengthPx = 0;     // mean hip-knee-foot length over both legs (spec 3.2)
+    int background = -1;        // story-mode page with the figure inpainted out, or -1
+
+    const View& view(Dir side) const { return views[side == Dir::Right ? 1 : 0]; }
+};
+
+}  // namespace puppet::rig

@@ -1,0 +1,16 @@
+# Unit, golden, render, integration and hw tests (CTest labels), fuzz targets and benchmarks.
+add_library(puppet_testsupport STATIC support/TestData.cpp)
+add_library(puppet::testsupport ALIAS puppet_testsupport)
+target_include_directories(puppet_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support/include)
+target_link_libraries(puppet_testsupport PUBLIC puppet::base PRIVATE puppet::warnings)
+target_compile_definitions(puppet_testsupport PRIVATE
+  PUPPET_BUILD_DEFAULT_DATA_DIR="${PUPPET_DEFAULT_DATA_DIR}"
+  PUPPET_BUILD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
+list(SORT children)
+foreach(child IN LISTS children)
+  if(NOT child STREQUAL "support" AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
+    add_subdirectory(${child})
+  endif()
+endforeach()

@@ -1,0 +1,3 @@
+puppet_test(base_tests LABEL unit
+  SOURCES BinaryIOTest.cpp JointsTest.cpp
+  DEPS puppet::base)

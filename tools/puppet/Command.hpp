@@ -1,0 +1,33 @@
+#pragma once
+
+// The `puppet` command line: each subcommand lives in its own cmd_*.cpp and registers itself,
+// so stages can add commands without touching main.cpp.
+//
+// Exit codes shared by every command: 0 success, 1 unreadable or bad input, 2 usage error,
+// 3 "no figure" (annotate). A failing command prints one line on stderr saying why.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace puppet::cli {
+
+inline constexpr int kExitOk = 0;
+inline constexpr int kExitBadInput = 1;
+inline constexpr int kExitUsage = 2;
+inline constexpr int kExitNoFigure = 3;
+
+struct Command {
+    std::string name;     // first word after `puppet`
+    std::string summary;  // one line for `puppet --help`
+    // argv[0] is "puppet <name>"; returns the exit code.
+    std::function<int(int argc, char** argv)> run;
+};
+
+std::vector<Command>& registry();
+
+struct Register {
+    explicit Register(Command c) { registry().push_back(std::move(c)); }
+};
+
+}  // namespace puppet::cli
