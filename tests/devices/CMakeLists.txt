@@ -1,0 +1,4 @@
+# Device drivers on fakes (unit) and on the real devices (hw: exit 77 when the device is absent).
+puppet_test(loop_tests LABEL unit
+  SOURCES EventLoopTest.cpp
+  DEPS puppet::loop)
