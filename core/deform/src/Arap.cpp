@@ -1,0 +1,463 @@
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/SparseCholesky>
+#include <Eigen/SparseCore>
+#include <glm/geometric.hpp>
+
+#include <puppet/deform/Arap.hpp>
+
+namespace puppet::deform {
+
+// Everything solve() reads. Vertex "slots": a free vertex k has slot k >= 0, handle h has slot
+// -1 - h. Free unknowns are interleaved (x0, y0, x1, y1, ...), so are handle positions.
+struct ArapFactors {
+    std::uint32_t nV = 0, nH = 0, nU = 0;
+    std::vector<std::uint32_t> handles;     // #H vertex of each handle
+    std::vector<std::int32_t> slot;         // #V
+    std::vector<std::uint32_t> freeVertex;  // #U vertex of each free slot
+    std::vector<std::array<std::uint32_t, 3>> triangles;
+    std::vector<std::array<glm::dvec2, 3>> restCentered;  // #F, corners minus the centroid
+    std::vector<std::array<glm::dvec2, 3>> restEdges;     // #F, v1-v0, v2-v1, v0-v2
+    // Step 1: u = step1 * q, column-major (2U) by (2H) = -G_uu^-1 G_uq (Igarashi 2005, 4.1).
+    std::vector<double> step1;
+    // Step 2b: P H_uu P^T = L L^T with L = diag + strictly lower part in compressed columns.
+    std::vector<std::int32_t> perm;      // (P b)[perm[k]] = b[k]
+    std::vector<double> diag;            // #U
+    std::vector<std::int32_t> colStart;  // #U + 1
+    std::vector<std::int32_t> row;
+    std::vector<double> val;
+};
+
+struct ArapScratch::Impl {
+    std::size_t capV = 0, capU = 0, capH = 0;
+    std::vector<double> q;         // 2 * capH
+    std::vector<double> u;         // 2 * capU
+    std::vector<glm::dvec2> pos1;  // capV: the step-1 mesh
+    std::vector<glm::dvec2> b;     // capU: right-hand sides of step 2b
+    std::vector<glm::dvec2> y;     // capU: the same, permuted, then the solution
+};
+
+ArapData::ArapData() = default;
+ArapData::~ArapData() = default;
+ArapData::ArapData(const ArapData&) = default;
+ArapData& ArapData::operator=(const ArapData&) = default;
+ArapData::ArapData(ArapData&&) noexcept = default;
+ArapData& ArapData::operator=(ArapData&&) noexcept = default;
+
+std::size_t ArapData::vertexCount() const {
+    return factors_ ? factors_->nV : 0;
+}
+std::size_t ArapData::handleCount() const {
+    return factors_ ? factors_->nH : 0;
+}
+std::size_t ArapData::triangleCount() const {
+    return factors_ ? factors_->triangles.size() : 0;
+}
+
+ArapScratch::ArapScratch() : impl_(std::make_unique<Impl>()) {}
+ArapScratch::~ArapScratch() = default;
+ArapScratch::ArapScratch(ArapScratch&&) noexcept = default;
+ArapScratch& ArapScratch::operator=(ArapScratch&&) noexcept = default;
+
+void ArapScratch::reserveFor(const ArapData& data) {
+    if (!impl_) {
+        impl_ = std::make_unique<Impl>();
+    }
+    if (!data.valid()) {
+        return;
+    }
+    const ArapFactors& f = data.factors();
+    Impl& s = *impl_;
+    s.capV = std::max<std::size_t>(s.capV, f.nV);
+    s.capU = std::max<std::size_t>(s.capU, f.nU);
+    s.capH = std::max<std::size_t>(s.capH, f.nH);
+    s.q.resize(2 * s.capH);
+    s.u.resize(2 * s.capU);
+    s.pos1.resize(s.capV);
+    s.b.resize(s.capU);
+    s.y.resize(s.capU);
+}
+
+namespace {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+double cross2(glm::dvec2 a, glm::dvec2 b) {
+    return a.x * b.y - a.y * b.x;
+}
+
+std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t i) {
+    while (parent[i] != i) {
+        parent[i] = parent[parent[i]];
+        i = parent[i];
+    }
+    return i;
+}
+
+Status validate(std::span<const glm::dvec2> rest,
+                std::span<const std::array<std::uint32_t, 3>> triangles,
+                std::span<const std::uint32_t> handles) {
+    const std::size_t nV = rest.size();
+    if (nV < 3 || triangles.empty()) {
+        return fail(Errc::InvalidArgument, "ARAP needs a mesh: got " + std::to_string(nV) +
+                                               " vertices and " + std::to_string(triangles.size()) +
+                                               " triangles");
+    }
+    if (nV > (1u << 24) || triangles.size() > (1u << 25)) {
+        return fail(Errc::TooLarge, "ARAP mesh too large: " + std::to_string(nV) + " vertices");
+    }
+    if (handles.size() < 2) {
+        return fail(Errc::InvalidArgument,
+                    "ARAP needs at least 2 handles, got " + std::to_string(handles.size()));
+    }
+    for (std::size_t i = 0; i < nV; ++i) {
+        if (!std::isfinite(rest[i].x) || !std::isfinite(rest[i].y)) {
+            return fail(Errc::InvalidArgument, "vertex " + std::to_string(i) + " is not finite");
+        }
+    }
+    std::vector<std::uint8_t> used(nV, 0);
+    std::vector<std::uint32_t> parent(nV);
+    std::iota(parent.begin(), parent.end(), 0u);
+    for (std::size_t t = 0; t < triangles.size(); ++t) {
+        const auto& tri = triangles[t];
+        for (std::uint32_t v : tri) {
+            if (v >= nV) {
+                return fail(Errc::InvalidArgument, "triangle " + std::to_string(t) +
+                                                       " uses vertex " + std::to_string(v) +
+                                                       " of " + std::to_string(nV));
+            }
+        }
+        if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0]) {
+            return fail(Errc::InvalidArgument,
+                        "triangle " + std::to_string(t) + " repeats a vertex");
+        }
+        const glm::dvec2 a = rest[tri[0]], b = rest[tri[1]], c = rest[tri[2]];
+        const double area2 = std::abs(cross2(b - a, c - a));
+        const double scale =
+            std::max({glm::dot(b - a, b - a), glm::dot(c - b, c - b), glm::dot(a - c, a - c)});
+        if (!(area2 > 1e-12 * scale) || !(scale > 0)) {
+            return fail(Errc::InvalidArgument,
+                        "triangle " + std::to_string(t) + " is degenerate (zero area)");
+        }
+        for (std::uint32_t v : tri) {
+            used[v] = 1;
+        }
+        const std::uint32_t r0 = findRoot(parent, tri[0]);
+        parent[findRoot(parent, tri[1])] = r0;
+        parent[findRoot(parent, tri[2])] = r0;
+    }
+    for (std::size_t i = 0; i < nV; ++i) {
+        if (!used[i]) {
+            return fail(Errc::InvalidArgument,
+                        "vertex " + std::to_string(i) + " is not used by any triangle");
+        }
+    }
+    std::vector<std::uint8_t> isHandle(nV, 0);
+    for (std::uint32_t h : handles) {
+        if (h >= nV) {
+            return fail(Errc::InvalidArgument,
+                        "handle vertex " + std::to_string(h) + " of " + std::to_string(nV));
+        }
+        if (isHandle[h]) {
+            return fail(Errc::InvalidArgument, "handle vertex " + std::to_string(h) + " repeats");
+        }
+        isHandle[h] = 1;
+    }
+    // Step 1 needs two handles in every connected piece (a similarity has 4 degrees of freedom).
+    std::vector<std::uint32_t> perPiece(nV, 0);
+    for (std::uint32_t h : handles) {
+        ++perPiece[findRoot(parent, h)];
+    }
+    for (std::uint32_t i = 0; i < nV; ++i) {
+        if (findRoot(parent, i) == i && perPiece[i] < 2) {
+            return fail(Errc::InvalidArgument, "a connected piece of the mesh (with vertex " +
+                                                   std::to_string(i) + ") holds " +
+                                                   std::to_string(perPiece[i]) +
+                                                   " handle(s); ARAP needs 2 in every piece");
+        }
+    }
+    return {};
+}
+
+// Step 1's quadratic form (spec 2.9): for each triangle and cyclic ordering (i, j, k), the error
+// v_k* - v_k' is A * [v_i', v_j', v_k'] with A 2 by 6; G accumulates A^T A.
+void addStep1(const ArapFactors& f, std::span<const glm::dvec2> rest, Triplets& guu,
+              Triplets& guq) {
+    auto put = [&](std::uint32_t vr, int cr, std::uint32_t vc, int cc, double value) {
+        const std::int32_t sr = f.slot[vr];
+        if (sr < 0) {
+            return;  // handle rows are not unknowns
+        }
+        const std::int32_t sc = f.slot[vc];
+        const int r = 2 * sr + cr;
+        if (sc >= 0) {
+            guu.emplace_back(r, 2 * sc + cc, value);
+        } else {
+            guq.emplace_back(r, 2 * (-1 - sc) + cc, value);
+        }
+    };
+    for (const auto& tri : f.triangles) {
+        for (int o = 0; o < 3; ++o) {
+            const std::array<std::uint32_t, 3> v = {tri[static_cast<std::size_t>(o)],
+                                                    tri[static_cast<std::size_t>((o + 1) % 3)],
+                                                    tri[static_cast<std::size_t>((o + 2) % 3)]};
+            const glm::dvec2 e = rest[v[1]] - rest[v[0]];
+            const glm::dvec2 d = rest[v[2]] - rest[v[0]];
+            const double ee = glm::dot(e, e);
+            const double x = glm::dot(d, e) / ee;
+            const double y = glm::dot(d, glm::dvec2(e.y, -e.x)) / ee;  // R90 e = (e.y, -e.x)
+            // Rows of A over (vi.x, vi.y, vj.x, vj.y, vk.x, vk.y).
+            const double a[2][6] = {{1 - x, -y, x, y, -1, 0}, {y, 1 - x, -y, x, 0, -1}};
+            for (int p = 0; p < 6; ++p) {
+                for (int q = 0; q < 6; ++q) {
+                    const double g = a[0][p] * a[0][q] + a[1][p] * a[1][q];
+                    if (g != 0.0) {
+                        put(v[static_cast<std::size_t>(p / 2)], p % 2,
+                            v[static_cast<std::size_t>(q / 2)], q % 2, g);
+                    }
+                }
+            }
+        }
+    }
+}
+
+}  // namespace
+
+Result<ArapData> precompute(std::span<const glm::dvec2> rest,
+                            std::span<const std::array<std::uint32_t, 3>> triangles,
+                            std::span<const std::uint32_t> handles) {
+    if (auto s = validate(rest, triangles, handles); !s) {
+        return tl::unexpected(s.error());
+    }
+    auto f = std::make_shared<ArapFactors>();
+    f->nV = static_cast<std::uint32_t>(rest.size());
+    f->nH = static_cast<std::uint32_t>(handles.size());
+    f->nU = f->nV - f->nH;
+    f->handles.assign(handles.begin(), handles.end());
+    f->triangles.assign(triangles.begin(), triangles.end());
+    f->slot.assign(f->nV, 0);
+    for (std::uint32_t h = 0; h < f->nH; ++h) {
+        f->slot[handles[h]] = -1 - static_cast<std::int32_t>(h);
+    }
+    for (std::uint32_t v = 0; v < f->nV; ++v) {
+        if (f->slot[v] >= 0) {
+            f->slot[v] = static_cast<std::int32_t>(f->freeVertex.size());
+            f->freeVertex.push_back(v);
+        }
+    }
+    const auto nF = triangles.size();
+    f->restCentered.resize(nF);
+    f->restEdges.resize(nF);
+    for (std::size_t t = 0; t < nF; ++t) {
+        const auto& tri = triangles[t];
+        const glm::dvec2 c = (rest[tri[0]] + rest[tri[1]] + rest[tri[2]]) / 3.0;
+        for (std::size_t i = 0; i < 3; ++i) {
+            f->restCentered[t][i] = rest[tri[i]] - c;
+            f->restEdges[t][i] = rest[tri[(i + 1) % 3]] - rest[tri[i]];
+        }
+    }
+    const Eigen::Index nU = f->nU, nH = f->nH;
+    if (nU == 0) {
+        return fail(Errc::InvalidArgument, "every vertex is a handle: nothing to solve");
+    }
+
+    // Step 1: dense map from handle positions to free positions.
+    {
+        Triplets guu, guq;
+        addStep1(*f, rest, guu, guq);
+        Eigen::SparseMatrix<double> Guu(2 * nU, 2 * nU), Guq(2 * nU, 2 * nH);
+        Guu.setFromTriplets(guu.begin(), guu.end());
+        Guq.setFromTriplets(guq.begin(), guq.end());
+        Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower> llt(Guu);
+        if (llt.info() != Eigen::Success) {
+            return fail(Errc::InvalidArgument,
+                        "ARAP step 1 system is not positive definite (handles too few or "
+                        "coincident)");
+        }
+        const Eigen::MatrixXd rhs = -Eigen::MatrixXd(Guq);
+        const Eigen::MatrixXd map = llt.solve(rhs);
+        if (!map.allFinite()) {
+            return fail(Errc::InvalidArgument, "ARAP step 1 map is not finite");
+        }
+        f->step1.assign(map.data(), map.data() + map.size());
+    }
+
+    // Step 2b: the edge Laplacian of the free vertices (x and y share it).
+    {
+        Triplets huu;
+        huu.reserve(nF * 12);
+        for (const auto& tri : triangles) {
+            for (std::size_t e = 0; e < 3; ++e) {
+                const std::int32_t si = f->slot[tri[e]];
+                const std::int32_t sj = f->slot[tri[(e + 1) % 3]];
+                if (si >= 0) {
+                    huu.emplace_back(si, si, 1.0);
+                }
+                if (sj >= 0) {
+                    huu.emplace_back(sj, sj, 1.0);
+                }
+                if (si >= 0 && sj >= 0) {
+                    huu.emplace_back(si, sj, -1.0);
+                    huu.emplace_back(sj, si, -1.0);
+                }
+            }
+        }
+        Eigen::SparseMatrix<double> Huu(nU, nU);
+        Huu.setFromTriplets(huu.begin(), huu.end());
+        Eigen::SimplicialLLT<Eigen::SparseMatrix<double>, Eigen::Lower, Eigen::AMDOrdering<int>>
+            llt(Huu);
+        if (llt.info() != Eigen::Success) {
+            return fail(Errc::InvalidArgument,
+                        "ARAP step 2 system is not positive definite (a piece without handles)");
+        }
+        const auto& indices = llt.permutationP().indices();
+        f->perm.assign(indices.data(), indices.data() + indices.size());
+        const auto& L = llt.matrixL().nestedExpression();
+        f->diag.assign(static_cast<std::size_t>(nU), 0.0);
+        f->colStart.assign(static_cast<std::size_t>(nU) + 1, 0);
+        f->row.reserve(static_cast<std::size_t>(L.nonZeros()));
+        f->val.reserve(static_cast<std::size_t>(L.nonZeros()));
+        for (Eigen::Index j = 0; j < nU; ++j) {
+            for (Eigen::SparseMatrix<double>::InnerIterator it(L, j); it; ++it) {
+                if (it.row() == j) {
+                    f->diag[static_cast<std::size_t>(j)] = it.value();
+                } else if (it.row() > j) {
+                    f->row.push_back(static_cast<std::int32_t>(it.row()));
+                    f->val.push_back(it.value());
+                }
+            }
+            f->colStart[static_cast<std::size_t>(j) + 1] = static_cast<std::int32_t>(f->row.size());
+        }
+        for (double d : f->diag) {
+            if (!(d > 0)) {
+                return fail(Errc::InvalidArgument, "ARAP step 2 factor has a zero pivot");
+            }
+        }
+    }
+
+    ArapData data;
+    data.factors_ = std::move(f);
+    return data;
+}
+
+Status solve(const ArapData& data, std::span<const glm::dvec2> targets, ArapScratch& scratch,
+             std::span<glm::dvec2> out, ArapStep upTo) {
+    if (!data.valid()) {
+        return fail(Errc::InvalidArgument, "ARAP data was not precomputed");
+    }
+    const ArapFactors& f = data.factors();
+    if (targets.size() != f.nH || out.size() != f.nV) {
+        return fail(Errc::InvalidArgument, "ARAP solve: wrong sizes (targets, out)");
+    }
+    ArapScratch::Impl& s = scratch.impl();
+    if (s.capV < f.nV || s.capU < f.nU || s.capH < f.nH) {
+        return fail(Errc::InvalidArgument, "ARAP scratch was not reserved for this mesh");
+    }
+    for (const glm::dvec2& t : targets) {
+        if (!std::isfinite(t.x) || !std::isfinite(t.y)) {
+            return fail(Errc::InvalidArgument, "ARAP solve: a handle target is not finite");
+        }
+    }
+    const std::size_t nU = f.nU, nH = f.nH;
+    glm::dvec2* pos1 = s.pos1.data();
+
+    if (upTo != ArapStep::Laplacian) {
+        for (std::size_t h = 0; h < nH; ++h) {
+            s.q[2 * h] = targets[h].x;
+            s.q[2 * h + 1] = targets[h].y;
+        }
+        const Eigen::Map<const Eigen::MatrixXd> M(f.step1.data(), static_cast<Eigen::Index>(2 * nU),
+                                                  static_cast<Eigen::Index>(2 * nH));
+        const Eigen::Map<const Eigen::VectorXd> q(s.q.data(), static_cast<Eigen::Index>(2 * nH));
+        Eigen::Map<Eigen::VectorXd> u(s.u.data(), static_cast<Eigen::Index>(2 * nU));
+        u.noalias() = M * q;
+        for (std::size_t k = 0; k < nU; ++k) {
+            pos1[f.freeVertex[k]] = glm::dvec2(s.u[2 * k], s.u[2 * k + 1]);
+        }
+        for (std::size_t h = 0; h < nH; ++h) {
+            pos1[f.handles[h]] = targets[h];
+        }
+        if (upTo == ArapStep::Similarity) {
+            std::copy(pos1, pos1 + f.nV, out.begin());
+            return {};
+        }
+    }
+
+    // Steps 2a + 2b: per triangle the Procrustes rotation of the rest triangle onto the step-1
+    // triangle; the fitted edges R (v_j - v_i) form the right-hand side.
+    glm::dvec2* b = s.b.data();
+    std::fill(b, b + nU, glm::dvec2(0.0));
+    const std::size_t nF = f.triangles.size();
+    for (std::size_t t = 0; t < nF; ++t) {
+        const auto& tri = f.triangles[t];
+        double c = 1.0, sn = 0.0;
+        if (upTo == ArapStep::Full) {
+            const glm::dvec2 q0 = pos1[tri[0]], q1 = pos1[tri[1]], q2 = pos1[tri[2]];
+            const glm::dvec2 cq = (q0 + q1 + q2) / 3.0;
+            const auto& p = f.restCentered[t];
+            const double num =
+                cross2(p[0], q0 - cq) + cross2(p[1], q1 - cq) + cross2(p[2], q2 - cq);
+            const double den =
+                glm::dot(p[0], q0 - cq) + glm::dot(p[1], q1 - cq) + glm::dot(p[2], q2 - cq);
+            const double r = std::hypot(num, den);
+            if (r > 0) {
+                c = den / r;
+                sn = num / r;
+            }
+        }
+        for (std::size_t e = 0; e < 3; ++e) {
+            const glm::dvec2 re = f.restEdges[t][e];
+            const glm::dvec2 d(c * re.x - sn * re.y, sn * re.x + c * re.y);
+            const std::int32_t si = f.slot[tri[e]];
+            const std::int32_t sj = f.slot[tri[(e + 1) % 3]];
+            if (sj >= 0) {
+                b[sj] += d;
+                if (si < 0) {
+                    b[sj] += targets[static_cast<std::size_t>(-1 - si)];
+                }
+            }
+            if (si >= 0) {
+                b[si] -= d;
+                if (sj < 0) {
+                    b[si] += targets[static_cast<std::size_t>(-1 - sj)];
+                }
+            }
+        }
+    }
+    // P H P^T = L L^T: y = P b, L z = y, L^T w = z, x = P^T w.
+    glm::dvec2* y = s.y.data();
+    for (std::size_t k = 0; k < nU; ++k) {
+        y[f.perm[k]] = b[k];
+    }
+    const std::int32_t* cs = f.colStart.data();
+    const std::int32_t* rw = f.row.data();
+    const double* vl = f.val.data();
+    for (std::size_t j = 0; j < nU; ++j) {
+        const glm::dvec2 yj = y[j] / f.diag[j];
+        y[j] = yj;
+        for (std::int32_t p = cs[j]; p < cs[j + 1]; ++p) {
+            y[rw[p]] -= vl[p] * yj;
+        }
+    }
+    for (std::size_t j = nU; j-- > 0;) {
+        glm::dvec2 acc = y[j];
+        for (std::int32_t p = cs[j]; p < cs[j + 1]; ++p) {
+            acc -= vl[p] * y[rw[p]];
+        }
+        y[j] = acc / f.diag[j];
+    }
+    for (std::size_t k = 0; k < nU; ++k) {
+        out[f.freeVertex[k]] = y[f.perm[k]];
+    }
+    for (std::size_t h = 0; h < nH; ++h) {
+        out[f.handles[h]] = targets[h];
+    }
+    return {};
+}
+
+}  // namespace puppet::deform
