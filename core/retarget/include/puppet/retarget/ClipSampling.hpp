@@ -1,0 +1,31 @@
+#pragma once
+
+// Looping playback of a clip for the retargeter: the pose wraps modulo the clip's duration while
+// the hips keep going, each loop adding the clip's ground-projected hips displacement, so the
+// character's root never jumps back at a loop (spec 3.2).
+
+#include <array>
+
+#include <glm/vec3.hpp>
+
+#include <puppet/base/Result.hpp>
+#include <puppet/motion/Clip.hpp>
+#include <puppet/retarget/Retarget.hpp>
+
+namespace puppet::retarget {
+
+struct SampledPose {
+    std::array<glm::dvec3, motion::kClipPoints> points{};  // world metres, Y-up
+    glm::dvec3 rootUnwrapped{0.0};                         // hips continued across loops
+    double loops = 0;                                      // whole loops before `seconds`
+};
+
+// `seconds` may be any time (negative too); `binding` must come from bindClip(clip).
+void sampleLooped(const motion::Clip& clip, const ClipBinding& binding, double seconds,
+                  SampledPose& out);
+
+// sampleLooped() then Retargeter::step(); `scratch` is caller-owned working memory.
+Status stepClip(Retargeter& retargeter, const motion::Clip& clip, const ClipBinding& binding,
+                double seconds, const glm::dvec3& camera, SampledPose& scratch, Frame& out);
+
+}  // namespace puppet::retarget
