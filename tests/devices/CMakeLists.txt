@@ -2,3 +2,6 @@
 puppet_test(loop_tests LABEL unit
   SOURCES EventLoopTest.cpp
   DEPS puppet::loop)
+puppet_test(storage_tests LABEL unit
+  SOURCES GalleryTest.cpp
+  DEPS puppet::storage puppet::opencv)
