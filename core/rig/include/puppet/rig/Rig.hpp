@@ -22,14 +22,14 @@ namespace puppet::rig {
 // keypoint of the drawing: c = (x - x_root, y_root - y).
 
 struct Mesh {
-    std::vector<glm::dvec2> rest;                    // #V, C coordinates
-    std::vector<glm::vec2> uv;                       // #V, texture coordinates, v down
+    std::vector<glm::dvec2> rest;                         // #V, C coordinates
+    std::vector<glm::vec2> uv;                            // #V, texture coordinates, v down
     std::vector<std::array<std::uint32_t, 3>> triangles;  // #F, counter-clockwise in C
-    std::array<std::int32_t, kJointCount> handle{};  // vertex of each joint, -1 if dropped;
-                                                     // root and hip share one vertex
-    std::vector<std::uint8_t> triBone;   // #F: distal joint (puppet::Joint) of the driving bone
-    std::vector<float> triBoneDist;      // #F: geodesic distance (px) to that bone
-    std::vector<std::int16_t> triSeg;    // #F: silhouette segment id at the centroid, -1 root
+    std::array<std::int32_t, kJointCount> handle{};       // vertex of each joint, -1 if dropped;
+                                                          // root and hip share one vertex
+    std::vector<std::uint8_t> triBone;  // #F: distal joint (puppet::Joint) of the driving bone
+    std::vector<float> triBoneDist;     // #F: geodesic distance (px) to that bone
+    std::vector<std::int16_t> triSeg;   // #F: silhouette segment id at the centroid, -1 root
 };
 
 // A base mesh for one combination of foot orientations (drawing-left foot, drawing-right foot).
@@ -75,6 +75,10 @@ struct View {
     std::array<std::array<Joint, 3>, kLimbCount> limbs{};
     std::vector<Variant> variants;  // 1, 2 or 4
     std::vector<PartLayer> parts;   // parents before children
+
+    // The variant for these foot sides (a foot without variants matches any side); -1 if the
+    // view has no variants.
+    int variantFor(Dir dl, Dir dr) const;
 };
 
 struct Texture {
@@ -85,11 +89,11 @@ struct Rig {
     std::string name;
     std::array<View, 2> views;  // [0] left view, [1] right view
     std::vector<Texture> textures;
-    cv::Size imageSize;         // the drawing's size in px
-    glm::dvec2 rootPx{};        // rest root in drawing px (C origin)
-    double heightPx = 0;        // figure mask height
-    double legLengthPx = 0;     // mean hip-knee-foot length over both legs (spec 3.2)
-    int background = -1;        // story-mode page with the figure inpainted out, or -1
+    cv::Size imageSize;      // the drawing's size in px
+    glm::dvec2 rootPx{};     // rest root in drawing px (C origin)
+    double heightPx = 0;     // figure mask height
+    double legLengthPx = 0;  // mean hip-knee-foot length over both legs (spec 3.2)
+    int background = -1;     // story-mode page with the figure inpainted out, or -1
 
     const View& view(Dir side) const { return views[side == Dir::Right ? 1 : 0]; }
 };
