@@ -6,4 +6,4 @@ puppet_library(triangulate
   PRIVATE_DEPS CGAL::CGAL)
 # GCC's flow analysis reports possible null dereferences inside CGAL and Boost templates
 # instantiated here (not in our code); SYSTEM includes do not silence middle-end warnings.
-target_compile_options(puppet_triangulate PRIVATE -Wno-null-dereference)
+set_source_files_properties(src/Triangulate.cpp PROPERTIES COMPILE_OPTIONS -Wno-null-dereference)
