@@ -5,3 +5,6 @@ puppet_test(loop_tests LABEL unit
 puppet_test(storage_tests LABEL unit
   SOURCES GalleryTest.cpp
   DEPS puppet::storage puppet::opencv)
+puppet_test(buttons_tests LABEL unit
+  SOURCES ButtonsTest.cpp
+  DEPS puppet::buttons)

@@ -1,0 +1,10 @@
+# Arcade buttons: the shared debouncer, the scripted fake, null, and libgpiod 1.6 when found.
+set(sources src/Buttons.cpp)
+if(PUPPET_HAVE_GPIOD)
+  list(APPEND sources src/GpiodButtons.cpp)
+endif()
+puppet_library(buttons SOURCES ${sources} PUBLIC_DEPS puppet::loop)
+if(PUPPET_HAVE_GPIOD)
+  target_link_libraries(puppet_buttons PRIVATE PkgConfig::GPIODCXX)
+  target_compile_definitions(puppet_buttons PUBLIC PUPPET_HAVE_GPIOD=1)
+endif()

@@ -1,0 +1,239 @@
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include <puppet/drivers/Buttons.hpp>
+
+#if PUPPET_HAVE_GPIOD
+#include <puppet/drivers/GpiodButtons.hpp>
+#endif
+
+namespace puppet::drivers {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Seen {
+    std::string name;
+    ButtonAction action;
+    Duration at;  // since the script started
+    Duration held;
+    bool wasLong;
+};
+
+class ButtonScript : public ::testing::Test {
+protected:
+    std::vector<Seen> run(const std::string& script, Duration total,
+                          std::vector<ButtonLine> lines = {{"capture", "17", true},
+                                                           {"next", "27", true}}) {
+        ScriptedButtonsConfig config;
+        config.script = script;
+        config.buttons = std::move(lines);
+        config.timing.debounce = 20ms;
+        config.timing.longPress = 800ms;
+        const Instant start = clock_.now();
+        ScriptedButtons buttons(loop_, config);
+        std::vector<Seen> seen;
+        buttons.setHandler([&](const ButtonEvent& e) {
+            seen.push_back(
+                Seen{std::string(e.name), e.action, e.time - start, e.held, e.wasLongPress});
+            // Events come when they are due on the loop's clock, never early.
+            EXPECT_GE(clock_.now(), e.time);
+        });
+        EXPECT_TRUE(runFakeTime(loop_, clock_, total));
+        EXPECT_TRUE(buttons.finished());
+        return seen;
+    }
+    FakeClock clock_;
+    EventLoop loop_{clock_};
+};
+
+TEST_F(ButtonScript, BouncesCollapseToOnePressAndOneRelease) {
+    const auto seen = run(R"(
+        # contact bounce on press (3 ms) and on release (4 ms)
+        100 capture down
+        101 capture up
+        102 capture down
+        103 capture up
+        104 capture down
+        300 capture up
+        302 capture down
+        304 capture up
+    )",
+                          2s);
+    ASSERT_EQ(seen.size(), 2u);
+    EXPECT_EQ(seen[0].action, ButtonAction::Press);
+    EXPECT_EQ(seen[0].at, 104ms);  // the edge that began the stable level
+    EXPECT_EQ(seen[1].action, ButtonAction::Release);
+    EXPECT_EQ(seen[1].at, 304ms);
+    EXPECT_EQ(seen[1].held, 200ms);
+    EXPECT_FALSE(seen[1].wasLong);
+}
+
+TEST_F(ButtonScript, GlitchShorterThanTheDebounceIsIgnored) {
+    const auto seen = run("100 capture down\n119 capture up\n500 next down\n519.9 next up\n", 1s);
+    EXPECT_TRUE(seen.empty());
+}
+
+TEST_F(ButtonScript, LevelHeldForExactlyTheDebounceCounts) {
+    const auto seen = run("100 capture down\n120 capture up\n", 1s);
+    ASSERT_EQ(seen.size(), 2u);
+    EXPECT_EQ(seen[0].at, 100ms);
+    EXPECT_EQ(seen[1].at, 120ms);
+}
+
+TEST_F(ButtonScript, LongPressFiresOnceAtTheThreshold) {
+    const auto seen = run("100 capture down\n2100 capture up\n", 3s);
+    ASSERT_EQ(seen.size(), 3u);
+    EXPECT_EQ(seen[0].action, ButtonAction::Press);
+    EXPECT_EQ(seen[1].action, ButtonAction::LongPress);
+    EXPECT_EQ(seen[1].at, 900ms);
+    EXPECT_EQ(seen[1].held, 800ms);
+    EXPECT_EQ(seen[2].action, ButtonAction::Release);
+    EXPECT_EQ(seen[2].held, 2000ms);
+    EXPECT_TRUE(seen[2].wasLong);
+}
+
+TEST_F(ButtonScript, PressJustShortOfTheThresholdIsNotLong) {
+    const auto seen = run("100 capture down\n899 capture up\n", 3s);
+    ASSERT_EQ(seen.size(), 2u);
+    EXPECT_EQ(seen[1].action, ButtonAction::Release);
+    EXPECT_FALSE(seen[1].wasLong);
+    // A bounce in the middle of a long hold does not restart the long-press count.
+    const auto bounced =
+        run("100 capture down\n500 capture up\n505 capture down\n1500 capture up\n", 2s);
+    ASSERT_EQ(bounced.size(), 3u);
+    EXPECT_EQ(bounced[1].action, ButtonAction::LongPress);
+    EXPECT_EQ(bounced[1].at, 900ms);
+    // A bounce right at the threshold delays the long-press until it is known to be one.
+    const auto late =
+        run("100 capture down\n890 capture up\n905 capture down\n1500 capture up\n", 2s);
+    ASSERT_EQ(late.size(), 3u);
+    EXPECT_EQ(late[1].action, ButtonAction::LongPress);
+    EXPECT_EQ(late[1].at, 900ms);
+}
+
+TEST_F(ButtonScript, PhysicalLevelsGoThroughActiveLow) {
+    // "capture" is active-low (pressed = low), "next" active-high (pressed = high).
+    const auto seen = run("0 capture low\n100 capture high\n200 next high\n300 next 0\n", 1s,
+                          {{"capture", "17", true}, {"next", "27", false}});
+    ASSERT_EQ(seen.size(), 4u);
+    EXPECT_EQ(seen[0].name, "capture");
+    EXPECT_EQ(seen[0].action, ButtonAction::Press);
+    EXPECT_EQ(seen[1].action, ButtonAction::Release);
+    EXPECT_EQ(seen[2].name, "next");
+    EXPECT_EQ(seen[2].action, ButtonAction::Press);
+    EXPECT_EQ(seen[3].action, ButtonAction::Release);
+}
+
+TEST_F(ButtonScript, ButtonsAreIndependent) {
+    const auto seen =
+        run("100 capture down\n105 next down\n110 next up\n115 next down\n"
+            "300 capture up\n400 next up\n",
+            1s);
+    ASSERT_EQ(seen.size(), 4u);
+    EXPECT_EQ(seen[0].name, "capture");
+    EXPECT_EQ(seen[0].at, 100ms);
+    EXPECT_EQ(seen[1].name, "next");
+    EXPECT_EQ(seen[1].at, 115ms);
+    EXPECT_EQ(seen[2].name, "capture");
+    EXPECT_EQ(seen[3].name, "next");
+    EXPECT_EQ(seen[3].held, 285ms);
+}
+
+TEST(ButtonScriptParse, ErrorsNameTheLineAndTheProblem) {
+    const std::vector<ButtonLine> lines = {{"capture", "17", true}};
+    auto expectError = [&](const std::string& text, const std::string& part) {
+        auto r = parseButtonScript(text, lines);
+        ASSERT_FALSE(r) << text;
+        EXPECT_EQ(r.error().code, Errc::ParseError);
+        EXPECT_NE(r.error().message.find(part), std::string::npos) << r.error().message;
+    };
+    expectError("10 capture down\n5 capture up\n", "line 2");
+    expectError("10 capture down\n5 capture up\n", "before");
+    expectError("10 shutter down\n", "no button named 'shutter'");
+    expectError("10 capture sideways\n", "level 'sideways'");
+    expectError("\n\nabc capture down\n", "line 3");
+    expectError("10 capture\n", "expected");
+    expectError("10 capture down now\n", "unexpected 'now'");
+    expectError("-4 capture down\n", "not a time");
+    auto ok = parseButtonScript("# only a comment\n\n  5.5 capture down # trailing\n", lines);
+    ASSERT_TRUE(ok) << ok.error().message;
+    ASSERT_EQ(ok->size(), 1u);
+    EXPECT_EQ((*ok)[0].at, 5500us);
+    EXPECT_TRUE((*ok)[0].pressed);
+}
+
+TEST(ButtonsFactory, MissingGpioChipIsReportedAndTheKioskRunsOnNull) {
+    EventLoop loop;
+    ButtonsConfig config;
+    config.gpio.chip = "/dev/gpiochip-that-does-not-exist";
+    config.gpio.buttons = {{"capture", "17", true}};
+    auto opened = openButtons(loop, config);
+    ASSERT_TRUE(opened.device);
+    EXPECT_EQ(opened.backend, "null");
+    EXPECT_TRUE(opened.device->names().empty());
+#if PUPPET_HAVE_GPIOD
+    ASSERT_EQ(opened.failures.size(), 1u);
+    EXPECT_NE(opened.failures[0].find("gpiod: GPIO chip '/dev/gpiochip-that-does-not-exist'"),
+              std::string::npos)
+        << opened.failures[0];
+#endif
+}
+
+TEST(ButtonsFactory, ForcedScriptFromAFile) {
+    FakeClock clock;
+    EventLoop loop(clock);
+    const auto path = std::filesystem::temp_directory_path() /
+                      ("puppet-buttons-" + std::to_string(::getpid()) + ".txt");
+    std::ofstream(path) << "10 play down\n60 play up\n";
+    ButtonsConfig config;
+    config.backend = "script";
+    config.script.scriptPath = path.string();
+    config.script.buttons = {{"play", "5", true}};
+    auto opened = openButtons(loop, config);
+    ASSERT_TRUE(opened.device);
+    EXPECT_EQ(opened.backend, "script");
+    int presses = 0;
+    opened.device->setHandler(
+        [&](const ButtonEvent& e) { presses += e.action == ButtonAction::Press; });
+    ASSERT_TRUE(runFakeTime(loop, clock, 1s));
+    EXPECT_EQ(presses, 1);
+    std::filesystem::remove(path);
+
+    config.script.scriptPath = "/nonexistent/script.txt";
+    auto fallback = openButtons(loop, config);
+    EXPECT_EQ(fallback.backend, "null");
+    ASSERT_FALSE(fallback.failures.empty());
+    EXPECT_NE(fallback.failures[0].find("cannot read the button script"), std::string::npos);
+}
+
+#if PUPPET_HAVE_GPIOD
+TEST(GpioButtons, LineSpecIsAnOffsetOrAName) {
+    EXPECT_EQ(parseLineOffset("17"), 17u);
+    EXPECT_EQ(parseLineOffset("0"), 0u);
+    EXPECT_FALSE(parseLineOffset("GPIO17"));
+    EXPECT_FALSE(parseLineOffset("17a"));
+    EXPECT_FALSE(parseLineOffset(""));
+    EXPECT_FALSE(parseLineOffset("-1"));
+}
+
+TEST(GpioButtons, NoConfiguredButtonsIsAnError) {
+    EventLoop loop;
+    GpioButtonsConfig config;
+    try {
+        GpiodButtons b(loop, config);
+        FAIL() << "expected an exception";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("no buttons are configured"), std::string::npos);
+    }
+}
+#endif
+
+}  // namespace
+}  // namespace puppet::drivers
