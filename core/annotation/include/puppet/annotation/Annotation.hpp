@@ -2,7 +2,8 @@
 
 // The annotation document (paper section 3.1; spec section 1): everything the 2.5D rig is built
 // from. Written by drawing understanding (or imported from the predecessor), corrected by staff
-// on the touchscreen, saved as annotations.json plus PNG masks (see docs in this folder).
+// on the touchscreen, saved as annotations.json plus PNG masks (core/annotation/FORMAT.md).
+// Every pixel coordinate below is in drawing px (the pixels of `image`): x right, y down.
 
 #include <array>
 #include <cstdint>
@@ -29,6 +30,7 @@ struct Segment {
     int id = 0;
     int parent = -1;  // -1: the figure itself, else another segment's id
     Dir dir = Dir::None;
+    std::string label;                  // "hair", "head", "torso", ... (for people; no semantics)
     cv::Mat1b mask;                     // image size, 255 inside
     std::optional<double> mirrorAxisX;  // image px; default: the junction midpoint (spec 2.2)
 };
@@ -55,8 +57,8 @@ struct Part {
 
 // Where the drawing came from, so coordinates can be reported in the input photo's pixels.
 struct Source {
-    std::string image;              // the input file, as given
-    cv::Size imageSize;             // after EXIF orientation
+    std::string image;                                // the input file, as given
+    cv::Size imageSize;                               // after EXIF orientation
     cv::Matx33d drawingToImage = cv::Matx33d::eye();  // homography: drawing px -> input px
 };
 

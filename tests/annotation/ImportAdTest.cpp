@@ -1,0 +1,181 @@
+#include <filesystem>
+#include <fstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <puppet/annotation/Document.hpp>
+#include <puppet/annotation/ImportAd.hpp>
+#include <puppet/testing/TestData.hpp>
+
+#include "Fixtures.hpp"
+
+namespace puppet::annotation {
+namespace {
+
+// Writes a predecessor character folder from the test fixture.
+std::filesystem::path writeCharacter(const std::string& name, const Annotation& a,
+                                     const std::string& extraYaml = "",
+                                     const std::string& dropJoint = "") {
+    auto d = std::filesystem::temp_directory_path() /
+             ("puppet-importad-" + name + "-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(d);
+    std::filesystem::create_directories(d);
+    cv::imwrite((d / "texture.png").string(), a.image);
+    cv::imwrite((d / "mask.png").string(), a.mask);
+    std::ofstream y(d / "char_cfg.yaml");
+    y << "height: " << a.image.rows << "\nskeleton:\n";
+    for (int j = 0; j < kJointCount; ++j) {
+        const std::string n{kJointNames[static_cast<std::size_t>(j)]};
+        if (n == dropJoint) {
+            continue;
+        }
+        const auto p = a.joints[static_cast<std::size_t>(j)];
+        y << "- loc:\n  - " << p.x << "\n  - " << p.y << "\n  name: " << n << "\n  parent: "
+          << (j == 0 ? std::string("null")
+                     : std::string(kJointNames[static_cast<std::size_t>(
+                           kJointParent[static_cast<std::size_t>(j)])]))
+          << "\n";
+    }
+    y << extraYaml << "width: " << a.image.cols << "\n";
+    return d;
+}
+
+TEST(ImportAd, SyntheticCharacterImportsExactly) {
+    const Annotation fig = testing::makeFigure();
+    const auto dir = writeCharacter("exact", fig, "favourite_colour: blue\n");
+    ImportNotes notes;
+    const auto a = importAnimatedDrawings(dir, &notes);
+    ASSERT_TRUE(a) << a.error().message;
+    EXPECT_TRUE(notes.lines.empty());
+    EXPECT_EQ(cv::norm(a->mask, fig.mask, cv::NORM_INF), 0.0);
+    EXPECT_EQ(cv::norm(a->image, fig.image, cv::NORM_INF), 0.0);
+    for (std::size_t j = 0; j < 16; ++j) {
+        EXPECT_EQ(a->joints[j], fig.joints[j]) << kJointNames[j];
+    }
+    EXPECT_TRUE(a->segments.empty());
+    EXPECT_TRUE(a->parts.empty());
+    EXPECT_TRUE(a->leftFoot.present && a->rightFoot.present);
+    EXPECT_EQ(a->leftFoot.dir, Dir::None);
+    EXPECT_EQ(a->rightFoot.dir, Dir::None);
+    EXPECT_EQ(a->source.imageSize, fig.image.size());
+    std::filesystem::remove_all(dir);
+}
+
+TEST(ImportAd, RepairsAreMadeAndNoted) {
+    Annotation fig = testing::makeFigure();
+    cv::circle(fig.mask, {10, 10}, 3, 255, cv::FILLED);  // a speck: a second piece
+    fig.mask(150, 100) = 0;                              // a one-pixel hole
+    fig.joints[6] = {5.0, 180.0};                        // right hand far off the arm
+    const auto dir = writeCharacter("repair", fig);
+    ImportNotes notes;
+    const auto a = importAnimatedDrawings(dir, &notes);
+    ASSERT_TRUE(a) << a.error().message;
+    ASSERT_EQ(notes.lines.size(), 3u);
+    EXPECT_NE(notes.lines[0].find("2 pieces"), std::string::npos) << notes.lines[0];
+    EXPECT_NE(notes.lines[1].find("filled 1 px"), std::string::npos) << notes.lines[1];
+    EXPECT_NE(notes.lines[2].find("moved right_hand"), std::string::npos) << notes.lines[2];
+    EXPECT_EQ(a->mask(10, 10), 0);
+    EXPECT_EQ(a->mask(150, 100), 255);
+    EXPECT_EQ(a->mask(static_cast<int>(a->joints[6].y), static_cast<int>(a->joints[6].x)), 255);
+    EXPECT_TRUE(validate(*a));
+    std::filesystem::remove_all(dir);
+}
+
+TEST(ImportAd, RefusesWhatItCannotUse) {
+    const Annotation fig = testing::makeFigure();
+    {
+        const auto dir = writeCharacter("nojoint", fig, "", "left_knee");
+        const auto a = importAnimatedDrawings(dir);
+        ASSERT_FALSE(a);
+        EXPECT_EQ(a.error().code, Errc::Unsupported);
+        EXPECT_NE(a.error().message.find("missing left_knee"), std::string::npos);
+        std::filesystem::remove_all(dir);
+    }
+    {
+        const auto dir = writeCharacter("nomask", fig);
+        std::filesystem::remove(dir / "mask.png");
+        const auto a = importAnimatedDrawings(dir);
+        ASSERT_FALSE(a);
+        EXPECT_EQ(a.error().code, Errc::NotFound);
+        EXPECT_NE(a.error().message.find("mask.png: no such file"), std::string::npos);
+        std::filesystem::remove_all(dir);
+    }
+    {
+        const auto dir = writeCharacter("size", fig);
+        cv::imwrite((dir / "mask.png").string(), cv::Mat1b::zeros(10, 10));
+        const auto a = importAnimatedDrawings(dir);
+        ASSERT_FALSE(a);
+        EXPECT_NE(a.error().message.find("but mask.png is 10x10"), std::string::npos);
+        std::filesystem::remove_all(dir);
+    }
+    {
+        const auto dir = writeCharacter("yaml", fig);
+        std::ofstream(dir / "char_cfg.yaml") << "skeleton: [ {name: root, loc: [1, 2] }\n";
+        const auto a = importAnimatedDrawings(dir);
+        ASSERT_FALSE(a);
+        EXPECT_EQ(a.error().code, Errc::ParseError);
+        std::filesystem::remove_all(dir);
+    }
+    {
+        const auto dir = writeCharacter("loc", fig);
+        std::ofstream(dir / "char_cfg.yaml") << "skeleton:\n- name: root\n  loc: [1]\n";
+        const auto a = importAnimatedDrawings(dir);
+        ASSERT_FALSE(a);
+        EXPECT_NE(a.error().message.find("'loc' must be [x, y]"), std::string::npos);
+        std::filesystem::remove_all(dir);
+    }
+}
+
+// --- the predecessor's own characters ----------------------------------------------------------
+
+class ImportAdChar : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ImportAdChar, ImportsAndRoundTrips) {
+    PUPPET_REQUIRE_DATA(dir, std::string("animated-drawings/characters/") + GetParam());
+    ImportNotes notes;
+    const auto a = importAnimatedDrawings(dir, &notes);
+    ASSERT_TRUE(a) << a.error().message;
+    cv::Mat1b ref, inter, uni;
+    cv::threshold(cv::imread((dir / "mask.png").string(), cv::IMREAD_GRAYSCALE), ref, 127, 255,
+                  cv::THRESH_BINARY);
+    cv::bitwise_and(ref, a->mask, inter);
+    cv::bitwise_or(ref, a->mask, uni);
+    EXPECT_GT(static_cast<double>(cv::countNonZero(inter)) / cv::countNonZero(uni), 0.99)
+        << "the imported mask is the predecessor's";
+    // Joints kept where the predecessor put them unless they were moved onto the mask.
+    int moved = 0;
+    for (const auto& l : notes.lines) {
+        moved += l.rfind("moved ", 0) == 0 ? 1 : 0;
+    }
+    EXPECT_LE(moved, 2);
+    const auto out =
+        std::filesystem::temp_directory_path() / (std::string("puppet-importad-out-") + GetParam());
+    ASSERT_TRUE(save(*a, out));
+    const auto b = load(out);
+    ASSERT_TRUE(b) << b.error().message;
+    EXPECT_EQ(b->joints, a->joints);
+    std::filesystem::remove_all(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(ImportAd, ImportAdChar,
+                         ::testing::Values("char1", "char2", "char3", "char4"));
+
+TEST(ImportAd, NonBipedsAreRefusedWithAReason) {
+    for (const char* c : {"char5", "char6"}) {
+        PUPPET_REQUIRE_DATA(dir, std::string("animated-drawings/characters/") + c);
+        const auto a = importAnimatedDrawings(dir);
+        ASSERT_FALSE(a) << c;
+        EXPECT_EQ(a.error().code, Errc::Unsupported);
+        EXPECT_NE(a.error().message.find("not the 16-joint biped"), std::string::npos)
+            << a.error().message;
+        EXPECT_NE(a.error().message.find("missing right_shoulder"), std::string::npos)
+            << a.error().message;
+        EXPECT_NE(a.error().message.find("puppet annotate"), std::string::npos);
+    }
+}
+
+}  // namespace
+}  // namespace puppet::annotation
