@@ -1,0 +1,26 @@
+# Rendering tests: scene contracts (unit), the renderer on Mesa's software renderer (render),
+# golden images (golden). GL tests skip when the machine has no headless EGL.
+add_library(puppet_render_testsupport STATIC support/AllocationCounter.cpp)
+target_include_directories(puppet_render_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+target_link_libraries(puppet_render_testsupport PRIVATE puppet::warnings)
+
+if(TARGET puppet_scene)
+  puppet_test(scene_stage_tests LABEL unit
+    SOURCES DrawListTest.cpp CameraTest.cpp StageTest.cpp
+    DEPS puppet::scene puppet_render_testsupport)
+endif()
+
+if(TARGET puppet_render)
+  puppet_test(render_color_tests LABEL unit
+    SOURCES ColorTest.cpp
+    DEPS puppet::render)
+endif()
+
+if(TARGET puppet_render AND TARGET puppet_display_headless)
+  target_sources(puppet_render_testsupport PRIVATE support/RenderHarness.cpp)
+  target_link_libraries(puppet_render_testsupport PUBLIC puppet::render puppet::display_headless
+    puppet::opencv puppet::testsupport GTest::gtest)
+  puppet_test(render_tests LABEL render
+    SOURCES RendererTest.cpp
+    DEPS puppet_render_testsupport)
+endif()
