@@ -8,3 +8,6 @@ puppet_test(storage_tests LABEL unit
 puppet_test(buttons_tests LABEL unit
   SOURCES ButtonsTest.cpp
   DEPS puppet::buttons)
+puppet_test(touch_tests LABEL unit
+  SOURCES TouchTest.cpp
+  DEPS puppet::touch)
