@@ -12,3 +12,5 @@ if(PUPPET_HAVE_EGL)
     PUBLIC_DEPS puppet::display
     PRIVATE_DEPS PkgConfig::EGL PkgConfig::GLESV2)
 endif()
+
+add_subdirectory(export)

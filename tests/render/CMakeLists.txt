@@ -24,3 +24,13 @@ if(TARGET puppet_render AND TARGET puppet_display_headless)
     SOURCES RendererTest.cpp
     DEPS puppet_render_testsupport)
 endif()
+
+if(TARGET puppet_export)
+  set(export_deps puppet::export puppet::opencv)
+  if(PUPPET_HAVE_FFMPEG)
+    list(APPEND export_deps PkgConfig::LIBAV)
+  endif()
+  puppet_test(export_tests LABEL unit
+    SOURCES ExportTest.cpp
+    DEPS ${export_deps})
+endif()

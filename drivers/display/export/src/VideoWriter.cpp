@@ -1,0 +1,160 @@
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <optional>
+
+#include <puppet/export/VideoWriter.hpp>
+
+#include "Internal.hpp"
+
+namespace puppet::video {
+
+namespace {
+
+std::string lower(std::string s) {
+    std::transform(s.begin(), s.end(), s.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return s;
+}
+
+// "'s'" built by appends (GCC 12 misreports "'" + std::string as overlapping memcpy).
+std::string quoted(const std::string& s) {
+    std::string r;
+    r.reserve(s.size() + 2);
+    r += '\'';
+    r += s;
+    r += '\'';
+    return r;
+}
+
+// Finds the one integer conversion of a sequence pattern: its position, length and width.
+struct Conversion {
+    std::size_t at = 0, length = 0;
+    int width = 0;
+};
+
+Result<Conversion> findConversion(const std::string& pattern) {
+    std::optional<Conversion> found;
+    for (std::size_t i = 0; i < pattern.size(); ++i) {
+        if (pattern[i] != '%') {
+            continue;
+        }
+        if (i + 1 < pattern.size() && pattern[i + 1] == '%') {
+            ++i;
+            continue;
+        }
+        std::size_t j = i + 1;
+        int width = 0;
+        while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j]))) {
+            width = width * 10 + (pattern[j] - '0');
+            if (width > 12) {
+                return fail(Errc::InvalidArgument, quoted(pattern) + "': number width over 12");
+            }
+            ++j;
+        }
+        if (j >= pattern.size() || pattern[j] != 'd') {
+            return fail(Errc::InvalidArgument,
+                        quoted(pattern) + "': only %d or %0Nd may appear (use %% for a '%')");
+        }
+        if (found) {
+            return fail(Errc::InvalidArgument, quoted(pattern) + "' has more than one %d");
+        }
+        found = Conversion{i, j + 1 - i, width};
+        i = j;
+    }
+    if (!found) {
+        return fail(Errc::InvalidArgument, quoted(pattern) + "' has no %d for the frame number");
+    }
+    return *found;
+}
+
+}  // namespace
+
+Result<Container> containerFor(const std::filesystem::path& out) {
+    const std::string ext = lower(out.extension().string());
+    const std::string name = out.filename().string();
+    if (name.find('%') != std::string::npos) {
+        if (ext != ".png") {
+            return fail(Errc::InvalidArgument,
+                        quoted(out.string()) + "': a numbered sequence must end in .png");
+        }
+        if (auto c = findConversion(out.string()); !c) {
+            return tl::unexpected(c.error());
+        }
+        return Container::PngSequence;
+    }
+    if (ext == ".mp4") {
+        return Container::Mp4;
+    }
+    if (ext == ".gif") {
+        return Container::Gif;
+    }
+    if (ext == ".png") {
+        return fail(Errc::InvalidArgument, quoted(out.string()) +
+                                               ": a PNG output needs %04d in its name (one "
+                                               "file per frame)");
+    }
+    return fail(Errc::InvalidArgument,
+                quoted(out.string()) + "': unknown output type (.mp4, .gif or NAME%04d.png)");
+}
+
+Result<std::string> sequenceName(const std::string& pattern, std::int64_t number) {
+    auto c = findConversion(pattern);
+    if (!c) {
+        return tl::unexpected(c.error());
+    }
+    const std::string magnitude = std::to_string(number < 0 ? -number : number);
+    const std::size_t width = static_cast<std::size_t>(c->width);
+    std::string digits;
+    if (number < 0) {
+        digits += '-';
+    }
+    if (width > magnitude.size()) {
+        digits.append(width - magnitude.size(), '0');
+    }
+    digits += magnitude;
+    std::string out;
+    for (std::size_t i = 0; i < pattern.size(); ++i) {
+        if (i == c->at) {
+            out += digits;
+            i += c->length - 1;
+        } else if (pattern[i] == '%' && i + 1 < pattern.size() && pattern[i + 1] == '%') {
+            out += '%';
+            ++i;
+        } else {
+            out += pattern[i];
+        }
+    }
+    return out;
+}
+
+Result<std::unique_ptr<VideoWriter>> openVideo(const std::filesystem::path& out, int width,
+                                               int height, const VideoOptions& options) {
+    constexpr int kMaxSide = 8192;
+    if (width <= 0 || height <= 0 || width > kMaxSide || height > kMaxSide) {
+        return fail(Errc::InvalidArgument, "video size " + std::to_string(width) + "x" +
+                                               std::to_string(height) + " outside 1..8192");
+    }
+    if (!(options.fps > 0 && options.fps <= 240 && std::isfinite(options.fps))) {
+        return fail(Errc::InvalidArgument, "fps must be within (0, 240]");
+    }
+    auto container = containerFor(out);
+    if (!container) {
+        return tl::unexpected(container.error());
+    }
+    switch (*container) {
+        case Container::Mp4:
+            if (options.transparent) {
+                return fail(Errc::InvalidArgument,
+                            "MP4 (H.264) has no transparency: use .gif or a PNG sequence");
+            }
+            return detail::openMp4(out, width, height, options);
+        case Container::Gif:
+            return detail::openGif(out, width, height, options);
+        case Container::PngSequence:
+            return detail::openPngSequence(out, width, height, options);
+    }
+    return fail(Errc::Internal, "unknown container");
+}
+
+}  // namespace puppet::video
