@@ -1,1 +1,6 @@
 puppet_test(retarget_tests LABEL unit SOURCES ProjectionPlaneTest.cpp RetargetTest.cpp DEPS puppet::retarget)
+if(TARGET puppet::motion AND TARGET puppet::annotation)
+  puppet_test(retarget_realclip_tests LABEL integration
+    SOURCES RealClipTest.cpp
+    DEPS puppet::retarget puppet::motion puppet::annotation)
+endif()
