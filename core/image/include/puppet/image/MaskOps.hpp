@@ -7,6 +7,14 @@
 
 namespace puppet::image {
 
+// A matrix expression of 8-bit masks, evaluated (`cv::Mat1b m = a & b;` is ambiguous to g++'s
+// -Wconversion; `cv::Mat1b m = eval(a & b);` is not).
+inline cv::Mat1b eval(const cv::MatExpr& e) {
+    cv::Mat1b m;
+    m = e;
+    return m;
+}
+
 // Any nonzero (or > threshold) pixel becomes 255, the rest 0.
 cv::Mat1b binarize(const cv::Mat& m, int threshold = 127);
 

@@ -1,0 +1,45 @@
+#pragma once
+
+// The figure mask (issue 4, "The figure"): ink is found with the predecessor's classical steps
+// (darkest channel, adaptive mean threshold, closing, dilation, hole filling) on the
+// lighting-normalized page; then the figure is chosen among the marks (size, centrality, not a
+// line along the page edge, not cut by the frame), gaps in its outline are bridged so that its
+// inside fills, and pages that hold no figure are refused with a reason.
+
+#include <string>
+
+#include <opencv2/core.hpp>
+
+#include <puppet/base/Result.hpp>
+
+namespace puppet::image {
+
+// All pixel sizes are at the working scale (the page's longer side is about 1000 px there, the
+// scale the predecessor worked at).
+struct FigureOptions {
+    int adaptiveBlock = 115;           // px, odd: the neighbourhood of the adaptive threshold
+    double adaptiveC = 8.0;            // grey levels darker than the neighbourhood mean
+    int closeIterations = 2;           // 3x3 closing, then
+    int dilateIterations = 2;          // 3x3 dilation (the outline's width is part of the figure)
+    double gapRadiusFraction = 0.008;  // of the longer side: outline gaps bridged for filling
+    double maxInkFraction = 0.30;      // more ink than this on the paper: noise or texture
+    double minFigureFraction = 0.08;   // the figure's box must span 8% of the longer side
+    int maxScribbleLoops = 45;         // more small closed loops than this: a scribble
+};
+
+struct Figure {
+    cv::Mat1b mask;            // page size, figure = 255, one 8-connected piece, holes filled
+    cv::Mat1b ink;             // page size, the thresholded ink before morphology (all marks)
+    cv::Rect box;              // the mask's bounding box
+    int marks = 0;             // how many separate marks were considered
+    double inkFraction = 0.0;  // ink pixels / paper pixels
+    int loops = 0;             // small closed loops in the figure's ink (scribble measure)
+};
+
+// `page`: lighting-normalized BGR; `paper` (optional): 255 where the sheet is.
+// Errors: Errc::NoFigure with a reason for people ("the page is blank", "this looks like
+// noise", "this looks like a scribble", "the marks are too small to be a figure").
+Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper = {},
+                             const FigureOptions& options = {});
+
+}  // namespace puppet::image

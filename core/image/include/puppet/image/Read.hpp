@@ -1,0 +1,23 @@
+#pragma once
+
+// Reading a photo or scan from a file: EXIF orientation applied (a phone photo taken upright
+// reads upright), transparency composited onto white paper, safety limits on size.
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+
+#include <puppet/base/Result.hpp>
+
+namespace puppet::image {
+
+inline constexpr int kMaxInputSide = 16384;  // px, after EXIF orientation
+
+// 8-bit BGR in the file's displayed orientation. Errors: NotFound (no such file), BadImage (not
+// an image OpenCV can decode, or empty), TooLarge (over kMaxInputSide).
+Result<cv::Mat3b> readImage(const std::filesystem::path& path);
+
+// Any 8- or 16-bit image with 1, 3 or 4 channels as 8-bit BGR; alpha is composited onto white.
+Result<cv::Mat3b> toBgr(const cv::Mat& image);
+
+}  // namespace puppet::image

@@ -1,0 +1,215 @@
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include <opencv2/imgproc.hpp>
+
+#include <puppet/image/Template.hpp>
+#ifdef PUPPET_HAVE_ARUCO
+#include <opencv2/aruco.hpp>
+#endif
+
+namespace puppet::image {
+
+std::array<cv::Point2d, 4> TemplateLayout::markerCornersMm(int i) const {
+    const double m = markerMm;
+    cv::Point2d tl;
+    switch (i) {
+        case 0:
+            tl = {marginMm, marginMm};
+            break;
+        case 1:
+            tl = {pageWidthMm - marginMm - m, marginMm};
+            break;
+        case 2:
+            tl = {pageWidthMm - marginMm - m, pageHeightMm - marginMm - m};
+            break;
+        default:
+            tl = {marginMm, pageHeightMm - marginMm - m};
+            break;
+    }
+    return {tl, tl + cv::Point2d(m, 0), tl + cv::Point2d(m, m), tl + cv::Point2d(0, m)};
+}
+
+#ifdef PUPPET_HAVE_ARUCO
+
+namespace {
+cv::Ptr<cv::aruco::Dictionary> dictionary() {
+    return cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
+}
+}  // namespace
+
+bool haveTemplateSupport() {
+    return true;
+}
+
+cv::Mat1b markerCells(int id) {
+    const auto dict = dictionary();
+    const int cells = dict->markerSize + 2;
+    cv::Mat img;
+    cv::aruco::drawMarker(dict, id, cells, img, 1);
+    cv::Mat1b out;
+    cv::bitwise_not(img, out);
+    return out;
+}
+
+cv::Mat1b renderTemplate(const TemplateLayout& layout, double dpi) {
+    const double pxPerMm = dpi / 25.4;
+    cv::Mat1b page(static_cast<int>(std::lround(layout.pageHeightMm * pxPerMm)),
+                   static_cast<int>(std::lround(layout.pageWidthMm * pxPerMm)), std::uint8_t{255});
+    for (int i = 0; i < 4; ++i) {
+        const cv::Mat1b cells = markerCells(layout.ids[static_cast<std::size_t>(i)]);
+        const auto c = layout.markerCornersMm(i);
+        const double cell = layout.markerMm / cells.cols;
+        for (int r = 0; r < cells.rows; ++r) {
+            for (int q = 0; q < cells.cols; ++q) {
+                if (!cells(r, q)) {
+                    continue;
+                }
+                const cv::Point p0(static_cast<int>(std::lround((c[0].x + q * cell) * pxPerMm)),
+                                   static_cast<int>(std::lround((c[0].y + r * cell) * pxPerMm)));
+                const cv::Point p1(
+                    static_cast<int>(std::lround((c[0].x + (q + 1) * cell) * pxPerMm)),
+                    static_cast<int>(std::lround((c[0].y + (r + 1) * cell) * pxPerMm)));
+                cv::rectangle(page, cv::Rect(p0, p1), 0, cv::FILLED);
+            }
+        }
+    }
+    return page;
+}
+
+std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout) {
+    // Detect on a copy of at most 1280 px (fast), then refine the corners at full resolution.
+    const double k = std::max(1.0, std::max(image.cols, image.rows) / 1280.0);
+    cv::Mat gray;
+    {
+        cv::Mat3b small;
+        if (k > 1.0) {
+            cv::resize(image, small, cv::Size(), 1.0 / k, 1.0 / k, cv::INTER_AREA);
+        } else {
+            small = image;
+        }
+        cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+    }
+    std::vector<std::vector<cv::Point2f>> corners, rejected;
+    std::vector<int> ids;
+    auto params = cv::aruco::DetectorParameters::create();
+    params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    try {
+        cv::aruco::detectMarkers(gray, dictionary(), corners, ids, params, rejected);
+    } catch (const cv::Exception&) {
+        return std::nullopt;
+    }
+    std::vector<cv::Point2f> img, mm;
+    int found = 0;
+    std::array<bool, 4> seen{};
+    for (std::size_t m = 0; m < ids.size(); ++m) {
+        const auto it = std::find(layout.ids.begin(), layout.ids.end(), ids[m]);
+        if (it == layout.ids.end()) {
+            continue;
+        }
+        const int i = static_cast<int>(it - layout.ids.begin());
+        if (seen[static_cast<std::size_t>(i)]) {
+            return std::nullopt;  // the same marker twice: not our sheet
+        }
+        seen[static_cast<std::size_t>(i)] = true;
+        ++found;
+        const auto ref = layout.markerCornersMm(i);
+        for (int c = 0; c < 4; ++c) {
+            const cv::Point2f p = corners[m][static_cast<std::size_t>(c)] * static_cast<float>(k);
+            img.push_back(p);
+            mm.emplace_back(static_cast<float>(ref[static_cast<std::size_t>(c)].x),
+                            static_cast<float>(ref[static_cast<std::size_t>(c)].y));
+        }
+    }
+    if (found < 3) {
+        return std::nullopt;
+    }
+    if (k > 1.0) {
+        // Sub-pixel refinement at full resolution, in small windows around each corner.
+        const int win = std::max(3, static_cast<int>(std::lround(2 * k)));
+        for (auto& p : img) {
+            const cv::Rect r(static_cast<int>(p.x) - 3 * win, static_cast<int>(p.y) - 3 * win,
+                             6 * win + 1, 6 * win + 1);
+            if ((r & cv::Rect({0, 0}, image.size())) != r) {
+                continue;
+            }
+            cv::Mat g;
+            cv::cvtColor(image(r), g, cv::COLOR_BGR2GRAY);
+            std::vector<cv::Point2f> one{
+                p - cv::Point2f(static_cast<float>(r.x), static_cast<float>(r.y))};
+            cv::cornerSubPix(
+                g, one, cv::Size(win, win), cv::Size(-1, -1),
+                cv::TermCriteria(cv::TermCriteria::EPS | cv::TermCriteria::COUNT, 20, 0.01));
+            p = one[0] + cv::Point2f(static_cast<float>(r.x), static_cast<float>(r.y));
+        }
+    }
+    // Page px per mm from the markers' size in the photo (keeps the photo's resolution).
+    double sidePx = 0.0;
+    for (std::size_t i = 0; i < img.size(); i += 4) {
+        for (int c = 0; c < 4; ++c) {
+            const auto d = img[i + static_cast<std::size_t>(c)] -
+                           img[i + static_cast<std::size_t>((c + 1) % 4)];
+            sidePx += std::hypot(d.x, d.y);
+        }
+    }
+    sidePx /= static_cast<double>(img.size());
+    const double pxPerMm = sidePx / layout.markerMm;
+    std::vector<cv::Point2f> pagePx;
+    for (const auto& q : mm) {
+        pagePx.emplace_back(static_cast<float>(q.x * pxPerMm), static_cast<float>(q.y * pxPerMm));
+    }
+    const cv::Mat h = cv::findHomography(pagePx, img, 0);
+    if (h.empty()) {
+        return std::nullopt;
+    }
+    Page page;
+    page.kind = PageKind::Template;
+    page.pageToImage = cv::Matx33d(h);
+    page.size = cv::Size(static_cast<int>(std::lround(layout.pageWidthMm * pxPerMm)),
+                         static_cast<int>(std::lround(layout.pageHeightMm * pxPerMm)));
+    const std::array<cv::Point2d, 4> pc = {cv::Point2d(0, 0), cv::Point2d(page.size.width, 0),
+                                           cv::Point2d(page.size.width, page.size.height),
+                                           cv::Point2d(0, page.size.height)};
+    for (int i = 0; i < 4; ++i) {
+        const cv::Vec3d v = page.pageToImage * cv::Vec3d(pc[static_cast<std::size_t>(i)].x,
+                                                         pc[static_cast<std::size_t>(i)].y, 1.0);
+        page.corners[static_cast<std::size_t>(i)] = {v[0] / v[2], v[1] / v[2]};
+        const auto& c = page.corners[static_cast<std::size_t>(i)];
+        page.cutOff = page.cutOff || c.x < 0 || c.y < 0 || c.x > image.cols || c.y > image.rows;
+    }
+    // Paper: the sheet less the markers (with a 2 mm halo) and a 1% rim.
+    page.paper = cv::Mat1b(page.size, std::uint8_t{0});
+    const int rim = std::max(2, std::max(page.size.width, page.size.height) / 100);
+    cv::rectangle(page.paper,
+                  cv::Rect(rim, rim, page.size.width - 2 * rim, page.size.height - 2 * rim), 255,
+                  cv::FILLED);
+    for (int i = 0; i < 4; ++i) {
+        const auto c = layout.markerCornersMm(i);
+        const cv::Point p0(static_cast<int>((c[0].x - 2) * pxPerMm),
+                           static_cast<int>((c[0].y - 2) * pxPerMm));
+        const cv::Point p1(static_cast<int>((c[2].x + 2) * pxPerMm),
+                           static_cast<int>((c[2].y + 2) * pxPerMm));
+        cv::rectangle(page.paper, cv::Rect(p0, p1), 0, cv::FILLED);
+    }
+    return page;
+}
+
+#else
+
+bool haveTemplateSupport() {
+    return false;
+}
+cv::Mat1b markerCells(int) {
+    return {};
+}
+cv::Mat1b renderTemplate(const TemplateLayout&, double) {
+    return {};
+}
+std::optional<Page> findTemplate(const cv::Mat3b&, const TemplateLayout&) {
+    return std::nullopt;
+}
+
+#endif
+
+}  // namespace puppet::image
