@@ -1,0 +1,49 @@
+#pragma once
+
+// The heavy-work thread: understanding a photo, building and saving rigs, loading the gallery.
+// Jobs run one at a time in submission order, off the render loop; a job hands its result back
+// to the loop with EventLoop::post(), so every state change happens on the loop's thread. A
+// job must not throw (exceptions are caught, logged and counted as a failed job).
+
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <functional>
+#include <mutex>
+#include <string>
+#include <thread>
+
+namespace puppet::firmware {
+
+class Worker {
+public:
+    using Job = std::function<void()>;
+
+    explicit Worker(std::string name = "worker");
+    ~Worker();  // finishes the running job, drops the queued ones, joins
+    Worker(const Worker&) = delete;
+    Worker& operator=(const Worker&) = delete;
+
+    void submit(Job job);
+    // Jobs queued or running.
+    std::size_t pending() const { return pending_.load(); }
+    bool busy() const { return pending() > 0; }
+    // Waits until every submitted job has finished (tests, shutdown of a session).
+    void drain();
+    std::uint64_t failures() const { return failures_.load(); }
+
+private:
+    void run();
+
+    std::string name_;
+    mutable std::mutex mutex_;
+    std::condition_variable wake_, idle_;
+    std::deque<Job> queue_;
+    bool stop_ = false;
+    std::atomic<std::size_t> pending_{0};
+    std::atomic<std::uint64_t> failures_{0};
+    std::thread thread_;
+};
+
+}  // namespace puppet::firmware

@@ -1,0 +1,219 @@
+#include <array>
+#include <atomic>
+#include <cerrno>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <deque>
+#include <mutex>
+#include <stdexcept>
+#include <sys/signalfd.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <puppet/firmware/Service.hpp>
+
+#if PUPPET_HAVE_SYSTEMD
+#include <systemd/sd-daemon.h>
+#include <systemd/sd-journal.h>
+#endif
+
+namespace puppet::firmware {
+
+Service::Service(int overrideMs) {
+    const char* sock = std::getenv("NOTIFY_SOCKET");
+    notifySocket_ = sock != nullptr && *sock != '\0';
+    if (overrideMs > 0) {
+        interval_ = std::chrono::milliseconds(overrideMs);
+        return;
+    }
+#if PUPPET_HAVE_SYSTEMD
+    std::uint64_t usec = 0;
+    if (sd_watchdog_enabled(0, &usec) > 0) {
+        interval_ = std::chrono::microseconds(usec);
+    }
+#endif
+}
+
+void Service::notify(const std::string& message) {
+#if PUPPET_HAVE_SYSTEMD
+    if (notifySocket_) {
+        const int r = sd_notify(0, message.c_str());
+        if (r < 0) {
+            log::warning("service", "sd_notify failed: " + std::string(std::strerror(-r)));
+        }
+    }
+#else
+    (void)message;
+#endif
+}
+
+void Service::ready(std::string_view s) {
+    notify("READY=1\nSTATUS=" + std::string(s));
+    log::info("service", "ready: " + std::string(s));
+}
+
+void Service::status(std::string_view s) {
+    notify("STATUS=" + std::string(s));
+}
+
+void Service::stopping() {
+    notify("STOPPING=1");
+}
+
+void Service::feed(drivers::Instant now) {
+    if (interval_.count() <= 0) {
+        return;
+    }
+    if (feeds_ > 0 && now - lastFeed_ < interval_ / 3) {
+        return;
+    }
+    lastFeed_ = now;
+    ++feeds_;
+#if PUPPET_HAVE_SYSTEMD
+    if (notifySocket_) {
+        sd_notify(0, "WATCHDOG=1");  // a fixed literal: no allocation on the frame loop
+    }
+#endif
+}
+
+void blockTerminationSignals() {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+}
+
+SignalWatch::SignalWatch(drivers::EventLoop& loop, Handler handler) : handler_(std::move(handler)) {
+    sigset_t set;
+    sigemptyset(&set);
+    sigaddset(&set, SIGTERM);
+    sigaddset(&set, SIGINT);
+    sigaddset(&set, SIGHUP);
+    pthread_sigmask(SIG_BLOCK, &set, nullptr);
+    fd_.reset(signalfd(-1, &set, SFD_NONBLOCK | SFD_CLOEXEC));
+    if (!fd_) {
+        throw std::runtime_error("signalfd: " + drivers::errnoText(errno));
+    }
+    watch_ = std::make_unique<drivers::FdWatch>(loop, fd_.get(), POLLIN, [this](short) {
+        signalfd_siginfo info{};
+        while (::read(fd_.get(), &info, sizeof info) == static_cast<ssize_t>(sizeof info)) {
+            handler_(static_cast<int>(info.ssi_signo));
+        }
+    });
+}
+
+SignalWatch::~SignalWatch() {
+    watch_.reset();
+}
+
+namespace {
+
+std::mutex gRingMutex;
+std::deque<std::string> gRing;
+constexpr std::size_t kRingSize = 400;
+std::FILE* gLogFile = nullptr;
+std::atomic<bool> gJournal{false};
+
+void remember(log::Level level, std::string_view component, std::string_view message,
+              const char* stamp) {
+    std::string line = std::string(stamp) + " " + log::name(level) + " " + std::string(component) +
+                       ": " + std::string(message);
+    const std::lock_guard lock(gRingMutex);
+    if (gLogFile != nullptr) {
+        std::fprintf(gLogFile, "%s\n", line.c_str());
+        std::fflush(gLogFile);
+    }
+    gRing.push_back(std::move(line));
+    while (gRing.size() > kRingSize) {
+        gRing.pop_front();
+    }
+}
+
+void stamp(char (&buf)[32]) {
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    tm parts{};
+    localtime_r(&ts.tv_sec, &parts);
+    const std::size_t n = std::strftime(buf, sizeof buf, "%H:%M:%S", &parts);
+    std::snprintf(buf + n, sizeof buf - n, ".%03ld", ts.tv_nsec / 1000000);
+}
+
+void stderrSink(log::Level level, std::string_view component, std::string_view message) {
+    char t[32];
+    stamp(t);
+    std::fprintf(stderr, "%s [%s] %.*s: %.*s\n", t, log::name(level),
+                 static_cast<int>(component.size()), component.data(),
+                 static_cast<int>(message.size()), message.data());
+    remember(level, component, message, t);
+}
+
+#if PUPPET_HAVE_SYSTEMD
+void journalSink(log::Level level, std::string_view component, std::string_view message) {
+    const int priority = level == log::Level::Error     ? 3
+                         : level == log::Level::Warning ? 4
+                         : level == log::Level::Info    ? 6
+                                                        : 7;
+    sd_journal_send("MESSAGE=%.*s: %.*s", static_cast<int>(component.size()), component.data(),
+                    static_cast<int>(message.size()), message.data(), "PRIORITY=%d", priority,
+                    "PUPPET_COMPONENT=%.*s", static_cast<int>(component.size()), component.data(),
+                    "SYSLOG_IDENTIFIER=paper-puppet", nullptr);
+    char t[32];
+    stamp(t);
+    remember(level, component, message, t);
+}
+
+// systemd sets JOURNAL_STREAM=<dev>:<inode> of the stream it connected stderr to.
+bool stderrIsJournal() {
+    const char* js = std::getenv("JOURNAL_STREAM");
+    if (js == nullptr) {
+        return false;
+    }
+    unsigned long long dev = 0, ino = 0;
+    if (std::sscanf(js, "%llu:%llu", &dev, &ino) != 2) {
+        return false;
+    }
+    struct stat st {};
+    return fstat(STDERR_FILENO, &st) == 0 && st.st_dev == dev && st.st_ino == ino;
+}
+#endif
+
+}  // namespace
+
+void installLogSink(const std::string& logFile) {
+    {
+        const std::lock_guard lock(gRingMutex);
+        if (gLogFile != nullptr) {
+            std::fclose(gLogFile);
+            gLogFile = nullptr;
+        }
+        if (!logFile.empty()) {
+            gLogFile = std::fopen(logFile.c_str(), "a");
+        }
+    }
+#if PUPPET_HAVE_SYSTEMD
+    if (stderrIsJournal()) {
+        gJournal = true;
+        log::setSink(&journalSink);
+        return;
+    }
+#endif
+    gJournal = false;
+    log::setSink(&stderrSink);
+}
+
+std::vector<std::string> recentLogLines(std::size_t max) {
+    const std::lock_guard lock(gRingMutex);
+    const std::size_t n = std::min(max, gRing.size());
+    return {gRing.end() - static_cast<std::ptrdiff_t>(n), gRing.end()};
+}
+
+bool loggingToJournal() {
+    return gJournal.load();
+}
+
+}  // namespace puppet::firmware
