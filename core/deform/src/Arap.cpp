@@ -185,41 +185,44 @@ Status validate(std::span<const glm::dvec2> rest,
 }
 
 // Step 1's quadratic form (spec 2.9): for each triangle and cyclic ordering (i, j, k), the error
-// v_k* - v_k' is A * [v_i', v_j', v_k'] with A 2 by 6; G accumulates A^T A.
+// v_k* - v_k' is A * [v_i', v_j', v_k'] with A 2 by 6; G accumulates A^T A, summed per triangle
+// first (6 by 6 over its corners' x and y) so that each triangle gives at most 36 entries.
 void addStep1(const ArapFactors& f, std::span<const glm::dvec2> rest, Triplets& guu,
               Triplets& guq) {
-    auto put = [&](std::uint32_t vr, int cr, std::uint32_t vc, int cc, double value) {
-        const std::int32_t sr = f.slot[vr];
-        if (sr < 0) {
-            return;  // handle rows are not unknowns
-        }
-        const std::int32_t sc = f.slot[vc];
-        const int r = 2 * sr + cr;
-        if (sc >= 0) {
-            guu.emplace_back(r, 2 * sc + cc, value);
-        } else {
-            guq.emplace_back(r, 2 * (-1 - sc) + cc, value);
-        }
-    };
+    guu.reserve(f.triangles.size() * 36);
     for (const auto& tri : f.triangles) {
+        double g[6][6] = {};
         for (int o = 0; o < 3; ++o) {
-            const std::array<std::uint32_t, 3> v = {tri[static_cast<std::size_t>(o)],
-                                                    tri[static_cast<std::size_t>((o + 1) % 3)],
-                                                    tri[static_cast<std::size_t>((o + 2) % 3)]};
-            const glm::dvec2 e = rest[v[1]] - rest[v[0]];
-            const glm::dvec2 d = rest[v[2]] - rest[v[0]];
+            const int c[3] = {o, (o + 1) % 3, (o + 2) % 3};  // corners i, j, k
+            const glm::dvec2 vi = rest[tri[static_cast<std::size_t>(c[0])]];
+            const glm::dvec2 e = rest[tri[static_cast<std::size_t>(c[1])]] - vi;
+            const glm::dvec2 d = rest[tri[static_cast<std::size_t>(c[2])]] - vi;
             const double ee = glm::dot(e, e);
             const double x = glm::dot(d, e) / ee;
             const double y = glm::dot(d, glm::dvec2(e.y, -e.x)) / ee;  // R90 e = (e.y, -e.x)
             // Rows of A over (vi.x, vi.y, vj.x, vj.y, vk.x, vk.y).
             const double a[2][6] = {{1 - x, -y, x, y, -1, 0}, {y, 1 - x, -y, x, 0, -1}};
             for (int p = 0; p < 6; ++p) {
+                const int lp = 2 * c[p / 2] + p % 2;
                 for (int q = 0; q < 6; ++q) {
-                    const double g = a[0][p] * a[0][q] + a[1][p] * a[1][q];
-                    if (g != 0.0) {
-                        put(v[static_cast<std::size_t>(p / 2)], p % 2,
-                            v[static_cast<std::size_t>(q / 2)], q % 2, g);
-                    }
+                    g[lp][2 * c[q / 2] + q % 2] += a[0][p] * a[0][q] + a[1][p] * a[1][q];
+                }
+            }
+        }
+        for (int p = 0; p < 6; ++p) {
+            const std::int32_t sr = f.slot[tri[static_cast<std::size_t>(p / 2)]];
+            if (sr < 0) {
+                continue;  // handle rows are not unknowns
+            }
+            for (int q = 0; q < 6; ++q) {
+                if (g[p][q] == 0.0) {
+                    continue;
+                }
+                const std::int32_t sc = f.slot[tri[static_cast<std::size_t>(q / 2)]];
+                if (sc >= 0) {
+                    guu.emplace_back(2 * sr + p % 2, 2 * sc + q % 2, g[p][q]);
+                } else {
+                    guq.emplace_back(2 * sr + p % 2, 2 * (-1 - sc) + q % 2, g[p][q]);
                 }
             }
         }

@@ -1,0 +1,475 @@
+#include <cmath>
+#include <string>
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <puppet/base/BinaryIO.hpp>
+#include <puppet/rig/Build.hpp>
+#include <puppet/rig/RigFile.hpp>
+
+namespace puppet::rig {
+
+namespace {
+
+// Payload layout, version 1 (little-endian, as BinaryIO writes):
+//   string name | i32 w, h | f64 rootPx[2] | f64 heightPx, legLengthPx | i32 background |
+//   u8 viewsShared | u64 #textures { i32 ox, oy, w, h | bytes png } |
+//   (1 if shared else 2) views { u8 side | f64 rootPx[2] | dvec2 joints[] | u8 limbs[] |
+//     u64 #variants { u8 dl, dr | i32 front, back | dvec2 rest[] | vec2 uv[] | u32x3 tri[] |
+//       i32 handle[] | u8 triBone[] | f32 triBoneDist[] | i16 triSeg[] | u32 handleVertices[] |
+//       i8 handleJoint[] } |
+//     u64 #parts { i32 partId, parentLayer, maskedAncestor, enclosingSegment, texture |
+//       i32 box[4] | f64 anchor[2] | u8 effDir, mirrored, translate, enclosed, hideOnBack,
+//       drawn | i32 depth | f64 keyLeft[9], keyRight[9] (column-major) | i32 attachSegment } }
+constexpr std::uint64_t kMaxTextures = 2048;
+constexpr int kMaxTextureSide = 16384;
+constexpr std::uint64_t kMaxPngBytes = 256u << 20;
+constexpr std::uint64_t kMaxVariants = 4;
+constexpr std::uint64_t kMaxVertices = 1u << 20;
+constexpr std::uint64_t kMaxParts = 1024;
+constexpr std::uint64_t kMaxName = 4096;
+
+// Reading helpers that turn a failed read into an early return.
+#define RIG_TRY(expr)                          \
+    do {                                       \
+        if (auto s_ = (expr); !s_) {           \
+            return tl::unexpected(s_.error()); \
+        }                                      \
+    } while (false)
+
+tl::unexpected<Error> bad(const std::string& what) {
+    return fail(Errc::Corrupt, "rig file: " + what);
+}
+
+bool finite(glm::dvec2 v) {
+    return std::isfinite(v.x) && std::isfinite(v.y);
+}
+
+void putMat3(bin::Writer& w, const glm::dmat3& m) {
+    for (int c = 0; c < 3; ++c) {
+        for (int r = 0; r < 3; ++r) {
+            w.put<double>(m[c][r]);
+        }
+    }
+}
+
+Status getMat3(bin::Reader& r, glm::dmat3& m) {
+    for (int c = 0; c < 3; ++c) {
+        for (int rr = 0; rr < 3; ++rr) {
+            double v = 0;
+            if (auto s = r.get(v); !s) {
+                return s;
+            }
+            if (!std::isfinite(v)) {
+                return bad("a keyview transform is not finite");
+            }
+            m[c][rr] = v;
+        }
+    }
+    return {};
+}
+
+Status getDir(bin::Reader& r, Dir& d) {
+    std::uint8_t v = 0;
+    if (auto s = r.get(v); !s) {
+        return s;
+    }
+    if (v > 2) {
+        return bad("direction " + std::to_string(v) + " is not none/left/right");
+    }
+    d = static_cast<Dir>(v);
+    return {};
+}
+
+Status getBool(bin::Reader& r, bool& b) {
+    std::uint8_t v = 0;
+    if (auto s = r.get(v); !s) {
+        return s;
+    }
+    if (v > 1) {
+        return bad("flag " + std::to_string(v) + " is not 0 or 1");
+    }
+    b = v != 0;
+    return {};
+}
+
+std::uint32_t be32(std::span<const std::uint8_t> b, std::size_t at) {
+    return (std::uint32_t(b[at]) << 24) | (std::uint32_t(b[at + 1]) << 16) |
+           (std::uint32_t(b[at + 2]) << 8) | std::uint32_t(b[at + 3]);
+}
+
+// A PNG of exactly w x h pixels, 8-bit RGBA (checked from its header before decoding).
+Status decodePng(const std::vector<std::uint8_t>& png, int w, int h, cv::Mat4b& out) {
+    static constexpr std::uint8_t kSig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    if (png.size() < 33 || !std::equal(kSig, kSig + 8, png.begin()) ||
+        be32(png, 12) != 0x49484452u /* IHDR */) {
+        return bad("a texture is not a PNG image");
+    }
+    if (be32(png, 16) != static_cast<std::uint32_t>(w) ||
+        be32(png, 20) != static_cast<std::uint32_t>(h) || png[24] != 8 || png[25] != 6) {
+        return bad("a texture's PNG header does not match its record (" + std::to_string(w) + "x" +
+                   std::to_string(h) + " RGBA8)");
+    }
+    cv::Mat img;
+    try {
+        img = cv::imdecode(png, cv::IMREAD_UNCHANGED);
+    } catch (const cv::Exception&) {
+        img.release();
+    }
+    if (img.empty() || img.type() != CV_8UC4 || img.cols != w || img.rows != h) {
+        return bad("a texture's PNG data is damaged");
+    }
+    out = img;
+    return {};
+}
+
+void writeView(bin::Writer& w, const View& v) {
+    w.put<std::uint8_t>(static_cast<std::uint8_t>(v.side));
+    w.put(v.rootPx.x);
+    w.put(v.rootPx.y);
+    w.putArray(std::span<const glm::dvec2>(v.joints));
+    std::vector<std::uint8_t> limbs;
+    for (const auto& l : v.limbs) {
+        for (Joint j : l) {
+            limbs.push_back(static_cast<std::uint8_t>(j));
+        }
+    }
+    w.putArray(std::span<const std::uint8_t>(limbs));
+    w.put<std::uint64_t>(v.variants.size());
+    for (const auto& var : v.variants) {
+        w.put<std::uint8_t>(static_cast<std::uint8_t>(var.feet.dl));
+        w.put<std::uint8_t>(static_cast<std::uint8_t>(var.feet.dr));
+        w.put<std::int32_t>(var.textureFront);
+        w.put<std::int32_t>(var.textureBack);
+        const Mesh& m = var.mesh;
+        w.putArray(std::span<const glm::dvec2>(m.rest));
+        w.putArray(std::span<const glm::vec2>(m.uv));
+        w.putArray(std::span<const std::array<std::uint32_t, 3>>(m.triangles));
+        w.putArray(std::span<const std::int32_t>(m.handle));
+        w.putArray(std::span<const std::uint8_t>(m.triBone));
+        w.putArray(std::span<const float>(m.triBoneDist));
+        w.putArray(std::span<const std::int16_t>(m.triSeg));
+        w.putArray(std::span<const std::uint32_t>(var.handleVertices));
+        w.putArray(std::span<const std::int8_t>(var.handleJoint));
+    }
+    w.put<std::uint64_t>(v.parts.size());
+    for (const auto& p : v.parts) {
+        w.put<std::int32_t>(p.partId);
+        w.put<std::int32_t>(p.parentLayer);
+        w.put<std::int32_t>(p.maskedAncestor);
+        w.put<std::int32_t>(p.enclosingSegment);
+        w.put<std::int32_t>(p.texture);
+        w.put<std::int32_t>(p.box.x);
+        w.put<std::int32_t>(p.box.y);
+        w.put<std::int32_t>(p.box.width);
+        w.put<std::int32_t>(p.box.height);
+        w.put(p.anchor.x);
+        w.put(p.anchor.y);
+        w.put<std::uint8_t>(static_cast<std::uint8_t>(p.effDir));
+        w.put<std::uint8_t>(p.mirrored);
+        w.put<std::uint8_t>(static_cast<std::uint8_t>(p.translate));
+        w.put<std::uint8_t>(p.enclosed);
+        w.put<std::uint8_t>(p.hideOnBack);
+        w.put<std::uint8_t>(p.drawn);
+        w.put<std::int32_t>(p.depth);
+        putMat3(w, p.keyLeft);
+        putMat3(w, p.keyRight);
+        w.put<std::int32_t>(p.attachSegment);
+    }
+}
+
+Status readView(bin::Reader& r, View& v, std::size_t nTextures,
+                const std::vector<cv::Size>& textureSizes) {
+    std::uint8_t side = 0;
+    RIG_TRY(r.get(side));
+    if (side != 1 && side != 2) {
+        return bad("a view's side is not left or right");
+    }
+    v.side = static_cast<Dir>(side);
+    RIG_TRY(r.get(v.rootPx.x));
+    RIG_TRY(r.get(v.rootPx.y));
+    if (!finite(v.rootPx)) {
+        return bad("a view's root is not finite");
+    }
+    std::vector<glm::dvec2> joints;
+    RIG_TRY(r.getArray(joints, kJointCount));
+    if (joints.size() != kJointCount) {
+        return bad("a view has " + std::to_string(joints.size()) + " joints, not 16");
+    }
+    for (std::size_t j = 0; j < joints.size(); ++j) {
+        if (!finite(joints[j])) {
+            return bad("joint " + std::string(kJointNames[j]) + " is not finite");
+        }
+        v.joints[j] = joints[j];
+    }
+    std::vector<std::uint8_t> limbs;
+    RIG_TRY(r.getArray(limbs, 3 * kLimbCount));
+    if (limbs.size() != 3 * kLimbCount) {
+        return bad("a view's limbs table is incomplete");
+    }
+    for (std::size_t k = 0; k < limbs.size(); ++k) {
+        if (limbs[k] >= kJointCount) {
+            return bad("a limb names joint " + std::to_string(limbs[k]));
+        }
+        v.limbs[k / 3][k % 3] = static_cast<Joint>(limbs[k]);
+    }
+    std::uint64_t nVar = 0;
+    RIG_TRY(r.get(nVar));
+    if (nVar < 1 || nVar > kMaxVariants) {
+        return bad("a view has " + std::to_string(nVar) + " variants (1 to 4 allowed)");
+    }
+    v.variants.resize(static_cast<std::size_t>(nVar));
+    for (auto& var : v.variants) {
+        RIG_TRY(getDir(r, var.feet.dl));
+        RIG_TRY(getDir(r, var.feet.dr));
+        RIG_TRY(r.get(var.textureFront));
+        RIG_TRY(r.get(var.textureBack));
+        for (int t : {var.textureFront, var.textureBack}) {
+            if (t < 0 || static_cast<std::size_t>(t) >= nTextures) {
+                return bad("a variant names texture " + std::to_string(t) + " of " +
+                           std::to_string(nTextures));
+            }
+        }
+        if (textureSizes[static_cast<std::size_t>(var.textureFront)] !=
+            textureSizes[static_cast<std::size_t>(var.textureBack)]) {
+            return bad("a variant's front and back textures differ in size");
+        }
+        Mesh& m = var.mesh;
+        RIG_TRY(r.getArray(m.rest, kMaxVertices));
+        RIG_TRY(r.getArray(m.uv, kMaxVertices));
+        RIG_TRY(r.getArray(m.triangles, 2 * kMaxVertices));
+        std::vector<std::int32_t> handle;
+        RIG_TRY(r.getArray(handle, kJointCount));
+        RIG_TRY(r.getArray(m.triBone, 2 * kMaxVertices));
+        RIG_TRY(r.getArray(m.triBoneDist, 2 * kMaxVertices));
+        RIG_TRY(r.getArray(m.triSeg, 2 * kMaxVertices));
+        RIG_TRY(r.getArray(var.handleVertices, kJointCount));
+        RIG_TRY(r.getArray(var.handleJoint, kJointCount));
+        const std::size_t nV = m.rest.size(), nF = m.triangles.size();
+        if (nV < 3 || nF < 1) {
+            return bad("a mesh has " + std::to_string(nV) + " vertices and " + std::to_string(nF) +
+                       " triangles");
+        }
+        if (m.uv.size() != nV || m.triBone.size() != nF || m.triBoneDist.size() != nF ||
+            m.triSeg.size() != nF || handle.size() != kJointCount ||
+            var.handleJoint.size() != var.handleVertices.size()) {
+            return bad("a mesh's arrays disagree in length");
+        }
+        for (std::size_t i = 0; i < nV; ++i) {
+            if (!finite(m.rest[i]) || !std::isfinite(m.uv[i].x) || !std::isfinite(m.uv[i].y)) {
+                return bad("mesh vertex " + std::to_string(i) + " is not finite");
+            }
+        }
+        for (const auto& t : m.triangles) {
+            for (std::uint32_t k : t) {
+                if (k >= nV) {
+                    return bad("a triangle uses vertex " + std::to_string(k) + " of " +
+                               std::to_string(nV));
+                }
+            }
+        }
+        for (std::size_t f = 0; f < nF; ++f) {
+            if (m.triBone[f] >= kJointCount || !std::isfinite(m.triBoneDist[f])) {
+                return bad("triangle " + std::to_string(f) + " has a bad bone label");
+            }
+        }
+        for (std::size_t j = 0; j < kJointCount; ++j) {
+            if (handle[j] < -1 || handle[j] >= static_cast<std::int32_t>(nV)) {
+                return bad("handle of " + std::string(kJointNames[j]) + " is out of range");
+            }
+            m.handle[j] = handle[j];
+        }
+        for (std::size_t k = 0; k < var.handleVertices.size(); ++k) {
+            if (var.handleVertices[k] >= nV || var.handleJoint[k] < 0 ||
+                var.handleJoint[k] >= kJointCount) {
+                return bad("ARAP handle " + std::to_string(k) + " is out of range");
+            }
+        }
+        if (var.handleVertices.size() < 2) {
+            return bad("a mesh has fewer than two handles");
+        }
+    }
+    std::uint64_t nParts = 0;
+    RIG_TRY(r.get(nParts));
+    if (nParts > kMaxParts) {
+        return bad(std::to_string(nParts) + " part layers exceed the limit");
+    }
+    v.parts.resize(static_cast<std::size_t>(nParts));
+    for (std::size_t i = 0; i < v.parts.size(); ++i) {
+        PartLayer& p = v.parts[i];
+        std::int32_t bx = 0, by = 0, bw = 0, bh = 0;
+        RIG_TRY(r.get(p.partId));
+        RIG_TRY(r.get(p.parentLayer));
+        RIG_TRY(r.get(p.maskedAncestor));
+        RIG_TRY(r.get(p.enclosingSegment));
+        RIG_TRY(r.get(p.texture));
+        RIG_TRY(r.get(bx));
+        RIG_TRY(r.get(by));
+        RIG_TRY(r.get(bw));
+        RIG_TRY(r.get(bh));
+        RIG_TRY(r.get(p.anchor.x));
+        RIG_TRY(r.get(p.anchor.y));
+        RIG_TRY(getDir(r, p.effDir));
+        RIG_TRY(getBool(r, p.mirrored));
+        std::uint8_t tr = 0;
+        RIG_TRY(r.get(tr));
+        if (tr > 2) {
+            return bad("a part's translate mode is " + std::to_string(tr));
+        }
+        p.translate = static_cast<annotation::Translate>(tr);
+        RIG_TRY(getBool(r, p.enclosed));
+        RIG_TRY(getBool(r, p.hideOnBack));
+        RIG_TRY(getBool(r, p.drawn));
+        RIG_TRY(r.get(p.depth));
+        RIG_TRY(getMat3(r, p.keyLeft));
+        RIG_TRY(getMat3(r, p.keyRight));
+        RIG_TRY(r.get(p.attachSegment));
+        const auto self = static_cast<std::int32_t>(i);
+        if (p.parentLayer < -1 || p.parentLayer >= self || p.maskedAncestor < -1 ||
+            p.maskedAncestor >= self) {
+            return bad("part layer " + std::to_string(i) + " refers to a later layer");
+        }
+        if (p.texture < -1 || p.texture >= static_cast<std::int32_t>(nTextures)) {
+            return bad("part layer " + std::to_string(i) + " names texture " +
+                       std::to_string(p.texture));
+        }
+        if (p.texture >= 0 &&
+            textureSizes[static_cast<std::size_t>(p.texture)] != cv::Size(bw, bh)) {
+            return bad("part layer " + std::to_string(i) + " box does not match its texture");
+        }
+        if (bw < 0 || bh < 0 || p.depth < 0 || p.depth > static_cast<std::int32_t>(kMaxParts) ||
+            !finite(p.anchor)) {
+            return bad("part layer " + std::to_string(i) + " has a bad box, depth or anchor");
+        }
+        p.box = cv::Rect(bx, by, bw, bh);
+    }
+    return {};
+}
+
+}  // namespace
+
+Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
+    bin::Writer w;
+    w.putString(rig.name);
+    w.put<std::int32_t>(rig.imageSize.width);
+    w.put<std::int32_t>(rig.imageSize.height);
+    w.put(rig.rootPx.x);
+    w.put(rig.rootPx.y);
+    w.put(rig.heightPx);
+    w.put(rig.legLengthPx);
+    w.put<std::int32_t>(rig.background);
+    w.put<std::uint8_t>(rig.viewsShared);
+    w.put<std::uint64_t>(rig.textures.size());
+    const std::vector<int> params{cv::IMWRITE_PNG_COMPRESSION, 1};
+    for (const auto& t : rig.textures) {
+        std::vector<std::uint8_t> png;
+        if (t.rgba.empty() || !cv::imencode(".png", t.rgba, png, params)) {
+            return fail(Errc::Internal, "rig file: a texture cannot be encoded");
+        }
+        w.put<std::int32_t>(t.origin.x);
+        w.put<std::int32_t>(t.origin.y);
+        w.put<std::int32_t>(t.rgba.cols);
+        w.put<std::int32_t>(t.rgba.rows);
+        w.putBytes(png);
+    }
+    writeView(w, rig.views[0]);
+    if (!rig.viewsShared) {
+        writeView(w, rig.views[1]);
+    }
+    return bin::seal(kRigMagic, kRigFileVersion, w.bytes());
+}
+
+Result<Rig> decode(std::span<const std::uint8_t> file, const LoadOptions& options) {
+    auto opened = bin::open(file, kRigMagic, kRigFileVersion);
+    if (!opened) {
+        return tl::unexpected(opened.error());
+    }
+    bin::Reader r(opened->payload);
+    Rig rig;
+    std::int32_t w = 0, h = 0;
+    RIG_TRY(r.getString(rig.name, kMaxName));
+    RIG_TRY(r.get(w));
+    RIG_TRY(r.get(h));
+    if (w <= 0 || h <= 0 || w > kMaxTextureSide || h > kMaxTextureSide) {
+        return bad("drawing size " + std::to_string(w) + "x" + std::to_string(h));
+    }
+    rig.imageSize = cv::Size(w, h);
+    RIG_TRY(r.get(rig.rootPx.x));
+    RIG_TRY(r.get(rig.rootPx.y));
+    RIG_TRY(r.get(rig.heightPx));
+    RIG_TRY(r.get(rig.legLengthPx));
+    RIG_TRY(r.get(rig.background));
+    RIG_TRY(getBool(r, rig.viewsShared));
+    if (!finite(rig.rootPx) || !(rig.heightPx > 0) || !std::isfinite(rig.heightPx) ||
+        !std::isfinite(rig.legLengthPx) || rig.legLengthPx < 0) {
+        return bad("the rig's root, height or leg length is not valid");
+    }
+    std::uint64_t nTex = 0;
+    RIG_TRY(r.get(nTex));
+    if (nTex > kMaxTextures) {
+        return bad(std::to_string(nTex) + " textures exceed the limit");
+    }
+    std::vector<cv::Size> sizes;
+    rig.textures.resize(static_cast<std::size_t>(nTex));
+    for (auto& t : rig.textures) {
+        std::int32_t ox = 0, oy = 0, tw = 0, th = 0;
+        RIG_TRY(r.get(ox));
+        RIG_TRY(r.get(oy));
+        RIG_TRY(r.get(tw));
+        RIG_TRY(r.get(th));
+        if (tw <= 0 || th <= 0 || tw > kMaxTextureSide || th > kMaxTextureSide ||
+            std::abs(ox) > kMaxTextureSide || std::abs(oy) > kMaxTextureSide) {
+            return bad("texture of " + std::to_string(tw) + "x" + std::to_string(th) + " at (" +
+                       std::to_string(ox) + ", " + std::to_string(oy) + ")");
+        }
+        std::vector<std::uint8_t> png;
+        RIG_TRY(r.getArray(png, kMaxPngBytes));
+        RIG_TRY(decodePng(png, tw, th, t.rgba));
+        t.origin = cv::Point(ox, oy);
+        sizes.emplace_back(tw, th);
+    }
+    if (rig.background < -1 || rig.background >= static_cast<std::int32_t>(nTex)) {
+        return bad("the background names texture " + std::to_string(rig.background));
+    }
+    RIG_TRY(readView(r, rig.views[0], rig.textures.size(), sizes));
+    if (rig.viewsShared) {
+        rig.views[1] = rig.views[0];
+        rig.views[1].side = Dir::Right;
+    } else {
+        RIG_TRY(readView(r, rig.views[1], rig.textures.size(), sizes));
+    }
+    if (rig.views[0].side != Dir::Left || rig.views[1].side != Dir::Right) {
+        return bad("the views are not [left, right]");
+    }
+    if (!r.atEnd()) {
+        return bad(std::to_string(r.remaining()) + " unexpected bytes after the last view");
+    }
+    if (options.factorize) {
+        if (auto s = factorize(rig); !s) {
+            return fail(Errc::Corrupt, "rig file: a mesh cannot be deformed: " + s.error().message);
+        }
+    }
+    return rig;
+}
+
+Status save(const Rig& rig, const std::filesystem::path& path) {
+    auto bytes = encode(rig);
+    if (!bytes) {
+        return tl::unexpected(bytes.error());
+    }
+    return bin::writeFile(path, *bytes);
+}
+
+Result<Rig> load(const std::filesystem::path& path, const LoadOptions& options) {
+    auto bytes = bin::readFile(path, kMaxRigFileBytes);
+    if (!bytes) {
+        return tl::unexpected(bytes.error());
+    }
+    auto rig = decode(*bytes, options);
+    if (!rig) {
+        return fail(rig.error().code, path.string() + ": " + rig.error().message);
+    }
+    return rig;
+}
+
+}  // namespace puppet::rig

@@ -1,0 +1,123 @@
+// The rig build of char1 (issue 5: both views, all variants, inpainting, meshing, factorization,
+// background: under 300 ms median) and the ARAP solve per frame on char1's mesh (a small part of
+// the 0.25 ms frame budget of issue 6). Run: build/<dir>/tests/bench/rig/rig_bench
+//   --benchmark_repetitions=9 --benchmark_report_aggregates_only=true
+
+#include <cmath>
+#include <cstdio>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include <puppet/annotation/ImportAd.hpp>
+#include <puppet/deform/Arap.hpp>
+#include <puppet/rig/Build.hpp>
+#include <puppet/rig/RigFile.hpp>
+#include <puppet/testing/TestData.hpp>
+
+namespace {
+
+using namespace puppet;
+
+const annotation::Annotation* char1() {
+    static const auto a = [] {
+        std::optional<annotation::Annotation> out;
+        if (auto dir = testing::dataPath("animated-drawings/characters/char1")) {
+            if (auto r = annotation::importAnimatedDrawings(*dir)) {
+                out = std::move(*r);
+            }
+        }
+        return out;
+    }();
+    return a ? &*a : nullptr;
+}
+
+void BM_RigBuildChar1(benchmark::State& state) {
+    const auto* a = char1();
+    if (!a) {
+        state.SkipWithError("test data animated-drawings/characters/char1 not found");
+        return;
+    }
+    rig::BuildReport report;
+    double sums[8] = {};
+    for (auto _ : state) {
+        auto r = rig::build(*a, {}, &report);
+        if (!r) {
+            state.SkipWithError(r.error().message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(r->views[0].variants.size());
+        const double st[8] = {report.viewsMs, report.texturesMs,  report.feetMs,
+                              report.meshMs,  report.labelsMs,    report.arapMs,
+                              report.partsMs, report.backgroundMs};
+        for (int k = 0; k < 8; ++k) {
+            sums[k] += st[k];
+        }
+    }
+    const char* names[8] = {"views_ms",  "textures_ms", "feet_ms",  "mesh_ms",
+                            "labels_ms", "arap_ms",     "parts_ms", "background_ms"};
+    for (int k = 0; k < 8; ++k) {
+        state.counters[names[k]] = sums[k] / static_cast<double>(state.iterations());
+    }
+}
+BENCHMARK(BM_RigBuildChar1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+void BM_RigLoadChar1(benchmark::State& state) {
+    const auto* a = char1();
+    if (!a) {
+        state.SkipWithError("test data animated-drawings/characters/char1 not found");
+        return;
+    }
+    auto r = rig::build(*a);
+    auto bytes =
+        r ? rig::encode(*r) : Result<std::vector<std::uint8_t>>(fail(Errc::Internal, "build"));
+    if (!bytes) {
+        state.SkipWithError(bytes.error().message.c_str());
+        return;
+    }
+    for (auto _ : state) {
+        auto loaded = rig::decode(*bytes);
+        benchmark::DoNotOptimize(loaded.has_value());
+    }
+    state.counters["file_bytes"] = static_cast<double>(bytes->size());
+}
+BENCHMARK(BM_RigLoadChar1)->Unit(benchmark::kMillisecond);
+
+// One ARAP solve of char1's base mesh with its 15 handles moved (arms and legs rotated).
+void BM_ArapSolveChar1(benchmark::State& state) {
+    const auto* a = char1();
+    if (!a) {
+        state.SkipWithError("test data animated-drawings/characters/char1 not found");
+        return;
+    }
+    auto r = rig::build(*a);
+    if (!r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    const auto& var = r->views[0].variants[0];
+    std::vector<glm::dvec2> targets;
+    for (std::size_t h = 0; h < var.handleVertices.size(); ++h) {
+        const glm::dvec2 p = var.mesh.rest[var.handleVertices[h]];
+        const double ang = 0.4 * std::sin(static_cast<double>(h));
+        targets.emplace_back(std::cos(ang) * p.x - std::sin(ang) * p.y,
+                             std::sin(ang) * p.x + std::cos(ang) * p.y);
+    }
+    const auto step = static_cast<deform::ArapStep>(state.range(0));
+    deform::ArapScratch scratch;
+    scratch.reserveFor(var.arap);
+    std::vector<glm::dvec2> out(var.mesh.rest.size());
+    for (auto _ : state) {
+        auto s = deform::solve(var.arap, targets, scratch, out, step);
+        benchmark::DoNotOptimize(out.data());
+        benchmark::DoNotOptimize(s.has_value());
+    }
+    state.counters["vertices"] = static_cast<double>(var.mesh.rest.size());
+    state.counters["triangles"] = static_cast<double>(var.mesh.triangles.size());
+}
+BENCHMARK(BM_ArapSolveChar1)
+    ->Arg(static_cast<int>(deform::ArapStep::Full))
+    ->Arg(static_cast<int>(deform::ArapStep::Similarity))
+    ->Unit(benchmark::kMicrosecond);
+
+}  // namespace
