@@ -1,4 +1,4 @@
 puppet_library(annotation
-  SOURCES src/Document.cpp src/Validate.cpp src/ImportAd.cpp
-  PUBLIC_DEPS puppet::base puppet::opencv glm::glm
-  PRIVATE_DEPS puppet::image nlohmann_json::nlohmann_json yaml-cpp)
+  SOURCES src/Document.cpp src/Validate.cpp src/ImportAd.cpp src/Skeleton.cpp
+  PUBLIC_DEPS puppet::base puppet::image puppet::opencv glm::glm
+  PRIVATE_DEPS nlohmann_json::nlohmann_json yaml-cpp)
