@@ -1,0 +1,428 @@
+// The per-character frame (spec 3.7-3.10, D1 at the character level, R11-R13): variant, ARAP
+// with the joints as exact handles, part layers riding on the deformed mesh, render order, the
+// draw list, and no allocation per frame. On a hand-made stick rig.
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <memory>
+#include <new>
+#include <numbers>
+#include <set>
+#include <vector>
+
+#include <glm/geometric.hpp>
+#include <gtest/gtest.h>
+
+#include <puppet/scene/Character.hpp>
+#include <puppet/scene/CharacterParts.hpp>
+
+#include "StickRig.hpp"
+
+// Counts heap allocations while `gCounting` is set (the no-allocation-per-frame tests).
+namespace {
+std::atomic<bool> gCounting{false};
+std::atomic<long> gAllocations{0};
+}  // namespace
+
+// The replacements pair malloc with free on purpose.
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void* operator new(std::size_t n) {
+    if (gCounting.load(std::memory_order_relaxed)) {
+        gAllocations.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (void* p = std::malloc(n ? n : 1)) {
+        return p;
+    }
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+    std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+    std::free(p);
+}
+
+namespace puppet::scene {
+namespace {
+
+using glm::dvec2;
+using glm::dvec3;
+using retarget::Group;
+using retarget::testing::at;
+using retarget::testing::PosePoints;
+constexpr double kPi = std::numbers::pi;
+
+std::vector<PosePoints> wavingMotion(int frames, double turn = 0.5) {
+    std::vector<PosePoints> out;
+    for (int i = 0; i < frames; ++i) {
+        const double t = i / 60.0;
+        PosePoints p = retarget::testing::tPose();
+        retarget::testing::setChain(p, Joint::LeftShoulder, Joint::LeftElbow, Joint::LeftHand,
+                                    {1, std::sin(2 * t), 0.3 * std::cos(t)}, 0.3,
+                                    {std::cos(3 * t), 1, std::sin(3 * t)}, 0.27);
+        retarget::testing::setChain(p, Joint::RightHip, Joint::RightKnee, Joint::RightFoot,
+                                    {0, -1, 0.5 * std::sin(4 * t)}, 0.45,
+                                    {0, -1, -0.6 * std::max(0.0, std::sin(4 * t))}, 0.42);
+        p[at(Joint::Neck)] += dvec3(0.05 * std::sin(t), 0, 0);
+        out.push_back(retarget::testing::yawed(p, turn * t, p[at(Joint::Hip)]));
+    }
+    return out;
+}
+
+
+// The model borrows the rig: build it in place.
+struct Fixture {
+    explicit Fixture(const testing::StickOptions& o = {}, int frames = 240, double turn = 0.5)
+        : rig(testing::stickRig(o)),
+          model(*CharacterModel::create(rig)),
+          clip(retarget::testing::clipFrom(wavingMotion(frames, turn))),
+          binding(*retarget::bindClip(clip)) {}
+    rig::Rig rig;
+    CharacterModel model;
+    motion::Clip clip;
+    retarget::ClipBinding binding;
+};
+
+dvec3 orbit(double yaw, const dvec3& focus) {
+    return focus + dvec3(3.3 * std::sin(yaw), 1.0, 3.3 * std::cos(yaw));
+}
+
+TEST(CharacterModel, RefusesBrokenRigs) {
+    const auto expectError = [](rig::Rig r, const char* what) {
+        const auto m = CharacterModel::create(r);
+        ASSERT_FALSE(m) << what;
+        EXPECT_NE(m.error().message.find(what), std::string::npos) << m.error().message;
+    };
+    rig::Rig r = testing::stickRig();
+    r.views[1].variants[0].mesh.triangles[3][1] = 999;
+    expectError(r, "indexes a missing vertex");
+    r = testing::stickRig();
+    r.views[0].variants[0].arap = deform::ArapData();
+    expectError(r, "no ARAP factorization");
+    r = testing::stickRig();
+    r.views[0].variants[0].mesh.triBone.pop_back();
+    expectError(r, "labels do not match");
+    r = testing::stickRig();
+    r.views[0].variants[0].handleJoint[2] = 40;
+    expectError(r, "handle 2 is out of range");
+    r = testing::stickRig();
+    r.views[0].parts[1].maskedAncestor = 1;
+    expectError(r, "part layer 1");
+    r = testing::stickRig();
+    r.views[0].variants[0].textureBack = 9;
+    expectError(r, "texture missing");
+    r = testing::stickRig();
+    r.views[0].variants.clear();
+    expectError(r, "1 to 4 expected");
+    r = testing::stickRig();
+    r.views[0].joints[at(Joint::LeftHand)] = r.views[0].joints[at(Joint::LeftElbow)];
+    expectError(r, "left_hand has length 0");
+    ASSERT_TRUE(CharacterModel::create(testing::stickRig()));
+}
+
+// D1 at the character level: every handle vertex lands on its joint's FK position; and the
+// mesh variant follows the feet.
+TEST(Character, HandlesAreReachedAndVariantsFollowTheFeet) {
+    testing::StickOptions o;
+    o.orientedFeet = true;
+    Fixture fx(o);
+    Character c(fx.model);
+    c.play(fx.clip, fx.binding);
+    std::set<int> variants;
+    for (int i = 0; i < 240; ++i) {
+        const double t = i / 60.0;
+        ASSERT_TRUE(c.advance(t));
+        ASSERT_TRUE(c.update(orbit(0.8 * t, {0, 0, 0})));
+        const auto& f = c.frame();
+        const rig::Variant& v = c.variant();
+        EXPECT_EQ(v.feet.dl, f.feet[0]);
+        EXPECT_EQ(v.feet.dr, f.feet[1]);
+        variants.insert(f.variant);
+        const auto verts = c.vertices();
+        ASSERT_EQ(verts.size(), v.mesh.rest.size());
+        for (std::size_t h = 0; h < v.handleVertices.size(); ++h) {
+            const dvec2 target = f.joints[static_cast<std::size_t>(v.handleJoint[h])];
+            EXPECT_LT(glm::length(verts[v.handleVertices[h]] - target), 1e-9 * 420)
+                << "handle " << h << " frame " << i;
+        }
+        // The hip joint shares the root's vertex: it must sit on the root too.
+        EXPECT_LT(glm::length(verts[static_cast<std::size_t>(v.mesh.handle[at(Joint::Hip)])] -
+                              f.joints[at(Joint::Hip)]),
+                  1e-9 * 420);
+    }
+    EXPECT_GE(variants.size(), 2u) << "the knees point both ways during the motion";
+}
+
+// R13: every triangle exactly once; groups in the frame's order; limbs proximal/distal by depth;
+// inside a bone far ends first; parts right after their attachment group.
+TEST(Character, TrianglesAndPartsFollowTheRenderOrder) {
+    Fixture fx;
+    Character c(fx.model);
+    c.play(fx.clip, fx.binding);
+    DrawList list;
+    for (int i = 0; i < 240; ++i) {
+        const double t = i / 60.0;
+        ASSERT_TRUE(c.advance(t));
+        ASSERT_TRUE(c.update(orbit(1.3 * t, {0, 0, 0})));
+        const auto& f = c.frame();
+        const auto order = c.triangleOrder();
+        const rig::Mesh& mesh = c.variant().mesh;
+        ASSERT_EQ(order.size(), mesh.triangles.size());
+        std::vector<int> seen(mesh.triangles.size(), 0);
+        for (auto tri : order) {
+            ++seen[tri];
+        }
+        EXPECT_TRUE(std::all_of(seen.begin(), seen.end(), [](int n) { return n == 1; }));
+        const auto& starts = c.groupStarts();
+        const auto& limbs = c.view().limbs;
+        for (std::size_t slot = 0; slot < retarget::kGroupCount; ++slot) {
+            const Group g = f.order.groups[slot];
+            std::vector<std::uint8_t> bones;
+            for (auto k = starts[slot]; k < starts[slot + 1]; ++k) {
+                const auto tri = order[k];
+                const auto bone = static_cast<Joint>(mesh.triBone[tri]);
+                bones.push_back(mesh.triBone[tri]);
+                if (g == Group::Trunk) {
+                    for (const auto& limb : limbs) {
+                        EXPECT_NE(bone, limb[1]);
+                        EXPECT_NE(bone, limb[2]);
+                    }
+                } else {
+                    const auto& limb = limbs[static_cast<std::size_t>(retarget::groupLimb(g))];
+                    EXPECT_TRUE(bone == limb[1] || bone == limb[2]);
+                }
+                if (k > starts[slot] && mesh.triBone[order[k - 1]] == mesh.triBone[tri]) {
+                    EXPECT_GE(mesh.triBoneDist[order[k - 1]], mesh.triBoneDist[tri]);
+                }
+            }
+            if (g != Group::Trunk && !bones.empty()) {
+                const auto& limb = limbs[static_cast<std::size_t>(retarget::groupLimb(g))];
+                const bool proxFirst =
+                    f.order.proximalFirst[static_cast<std::size_t>(retarget::groupLimb(g))];
+                EXPECT_EQ(static_cast<Joint>(bones.front()), proxFirst ? limb[1] : limb[2]);
+                EXPECT_EQ(static_cast<Joint>(bones.back()), proxFirst ? limb[2] : limb[1]);
+            }
+        }
+        list.clear();
+        ASSERT_TRUE(c.appendTo(list, glm::mat4(1.0f)));
+        ASSERT_TRUE(validate(list)) << validate(list).error().message;
+        // Commands: body groups (ids kBodyId + group) in the frame's order; the eye right after
+        // the group owning its triangle, after the stencil write of its head.
+        std::vector<std::uint32_t> ids;
+        for (const auto& cmd : list.commands) {
+            ids.push_back(cmd.id);
+        }
+        const auto eye = std::find(ids.begin(), ids.end(), 3u);
+        ASSERT_NE(eye, ids.end());
+        const auto& eyeCmd = list.commands[static_cast<std::size_t>(eye - ids.begin())];
+        const auto& ref = list.commands[static_cast<std::size_t>(eye - ids.begin()) - 1];
+        EXPECT_EQ(ref.stencilWrite, 1);
+        EXPECT_TRUE(ref.clearStencil);
+        EXPECT_EQ(eyeCmd.stencilTest, 1);
+        const int owner = c.parts()[1].group;
+        const auto ownerCmd =
+            std::find(ids.begin(), ids.end(), kBodyId + static_cast<std::uint32_t>(owner));
+        ASSERT_NE(ownerCmd, ids.end());
+        EXPECT_LT(ownerCmd, eye);
+        for (auto it = ownerCmd + 1; it != eye - 1; ++it) {
+            EXPECT_LT(*it, kBodyId) << "no other group between the eye and its owner";
+        }
+        EXPECT_EQ(eyeCmd.visible, !f.back) << "hide-on-back";
+        EXPECT_EQ(ref.visible, !f.back);
+    }
+}
+
+// R11: keyviews exact at pi/2 and 3 pi/2, the TRS midpoint at pi, continuous, monotone.
+TEST(CharacterParts, KeyviewInterpolation) {
+    glm::dmat3 left(1.0), right(1.0);
+    left[2][0] = -6;
+    left[2][1] = 1;
+    right =
+        glm::dmat3(glm::dvec3(std::cos(0.4) * 1.5, std::sin(0.4) * 1.5, 0),
+                   glm::dvec3(-std::sin(0.4) * 0.8, std::cos(0.4) * 0.8, 0), glm::dvec3(6, -1, 1));
+    using annotation::Translate;
+    EXPECT_EQ(keyviewTransform(Translate::Smooth, left, right, kPi / 2, Dir::Left), left);
+    EXPECT_EQ(keyviewTransform(Translate::Smooth, left, right, 3 * kPi / 2, Dir::Right), right);
+    const glm::dmat3 mid = keyviewTransform(Translate::Smooth, left, right, kPi, Dir::Left);
+    EXPECT_NEAR(mid[2][0], 0, 1e-12);
+    EXPECT_NEAR(mid[2][1], 0, 1e-12);
+    EXPECT_NEAR(std::atan2(mid[0][1], mid[0][0]), 0.2, 1e-12) << "half the rotation";
+    EXPECT_NEAR(glm::length(glm::dvec2(mid[0][0], mid[0][1])), std::sqrt(1.5), 1e-12)
+        << "geometric mean of the scales";
+    EXPECT_EQ(keyviewTransform(Translate::None, left, right, 1.0, Dir::Left), glm::dmat3(1.0));
+    // Continuity over the whole circle (including the view switches at 0 and pi) and monotone
+    // motion of the translation on [pi/2, 3 pi/2].
+    double prevX = -1e9;
+    glm::dmat3 prev = keyviewTransform(Translate::Smooth, left, right, 0, Dir::Left);
+    for (int i = 1; i <= 3600; ++i) {
+        const double theta = 2 * kPi * i / 3600.0;
+        const glm::dmat3 m = keyviewTransform(Translate::Smooth, left, right, theta, Dir::Left);
+        for (int c = 0; c < 3; ++c) {
+            for (int r = 0; r < 3; ++r) {
+                EXPECT_NEAR(m[c][r], prev[c][r], 0.02);
+            }
+        }
+        prev = m;
+        if (theta >= kPi / 2 && theta <= 3 * kPi / 2) {
+            EXPECT_GE(m[2][0], prevX);
+            prevX = m[2][0];
+        }
+    }
+    // Discrete: the view's own key.
+    EXPECT_EQ(keyviewTransform(Translate::Discrete, left, right, 3.0, Dir::Left), left);
+    EXPECT_EQ(keyviewTransform(Translate::Discrete, left, right, 3.0, Dir::Right), right);
+    // The anchor-relative map.
+    const glm::dmat3 a = anchoredMap(right, {10, 20});
+    const dvec2 moved = apply(a, {10, 20});
+    EXPECT_NEAR(moved.x, 16, 1e-12);
+    EXPECT_NEAR(moved.y, 19, 1e-12);
+}
+
+TEST(CharacterParts, BarycentricsAndPolar) {
+    double b[3];
+    ASSERT_TRUE(barycentric({1, 1}, {0, 0}, {4, 0}, {0, 4}, b));
+    EXPECT_NEAR(b[0], 0.5, 1e-15);
+    EXPECT_NEAR(b[1], 0.25, 1e-15);
+    EXPECT_NEAR(b[2], 0.25, 1e-15);
+    closestBarycentric({5, 5}, {0, 0}, {4, 0}, {0, 4}, b);
+    EXPECT_NEAR(b[1], 0.5, 1e-15);
+    EXPECT_NEAR(b[2], 0.5, 1e-15);
+    EXPECT_NEAR(b[0], 0, 1e-15);
+    const double a = 0.7;
+    const glm::dmat2 r(std::cos(a), std::sin(a), -std::sin(a), std::cos(a));
+    const glm::dmat2 s(2.0, 0.3, 0.3, 0.5);  // symmetric positive: polar(R S) = R
+    EXPECT_NEAR(polarAngle(r * s), a, 1e-12);
+}
+
+// The eye rides on the deformed neck: with the neck quad moved rigidly, the layer moves with it.
+TEST(Character, PartsRideOnTheDeformedMesh) {
+    Fixture fx;
+    Character c(fx.model);
+    c.play(fx.clip, fx.binding);
+    for (int i = 0; i < 120; ++i) {
+        const double t = i / 60.0;
+        ASSERT_TRUE(c.advance(t));
+        ASSERT_TRUE(c.update(orbit(0.9 * t, {0, 0, 0})));
+        const auto& f = c.frame();
+        const auto parts = c.parts();
+        ASSERT_EQ(parts.size(), 2u);
+        const PartState& eye = parts[1];
+        const rig::Mesh& mesh = c.variant().mesh;
+        ASSERT_GE(eye.triangle, 0);
+        EXPECT_EQ(mesh.triBone[static_cast<std::size_t>(eye.triangle)], index(Joint::Neck))
+            << "attached to the neck quad (directly or by the segment fallback)";
+        // The neck quad is rigid between its two handles: the layer turns with the neck bone.
+        const dvec2 bone = f.joints[at(Joint::Neck)] - f.joints[at(Joint::Torso)];
+        const dvec2 rest = c.view().joints[at(Joint::Neck)] - c.view().joints[at(Joint::Torso)];
+        const double turn = std::atan2(bone.y, bone.x) - std::atan2(rest.y, rest.x);
+        EXPECT_NEAR(std::remainder(eye.rotation - turn, 2 * kPi), 0, 1e-9);
+        // Its quad is the keyview-moved texture rectangle, rotated with the neck.
+        const dvec2 e0 = eye.quad[1] - eye.quad[0];
+        EXPECT_NEAR(glm::length(e0), 10, 1e-9);
+        EXPECT_NEAR(std::remainder(std::atan2(e0.y, e0.x) - turn, 2 * kPi), 0, 1e-9);
+        // Moved anchor = anchor + interpolated keyview translation.
+        const double w = keyviewWeight(f.theta);
+        EXPECT_NEAR(eye.anchor.x, -0.5 + (-6) * (1 - w) + 6 * w, 1e-9);
+        EXPECT_EQ(eye.visible, !f.back);
+    }
+}
+
+TEST(Character, DrawListTransformMapsThePlaneToTheWorld) {
+    Fixture fx;
+    CharacterOptions o;
+    o.start = {1.5, 0, -2};
+    Character c(fx.model, o);
+    c.play(fx.clip, fx.binding);
+    ASSERT_TRUE(c.advance(0.5));
+    ASSERT_TRUE(c.update({4, 1, 3}));
+    const auto& f = c.frame();
+    const glm::dmat4 m = c.modelMatrix();
+    const glm::dvec4 origin = m * glm::dvec4(0, 0, 0, 1);
+    EXPECT_NEAR(glm::length(dvec3(origin) - f.root), 0, 1e-12);
+    const glm::dvec4 x = m * glm::dvec4(100, 50, 0, 1);
+    EXPECT_NEAR(glm::length(dvec3(x) - (f.root + f.kappa * (100.0 * f.s + 50.0 * f.up))), 0, 1e-12);
+    glm::mat4 vp(1.0f);
+    vp[0][0] = 2.0f;
+    DrawList list;
+    ASSERT_TRUE(c.appendTo(list, vp));
+    ASSERT_EQ(list.transforms.size(), 1u);
+    const glm::mat4 expected = vp * glm::mat4(m);
+    for (int col = 0; col < 4; ++col) {
+        for (int row = 0; row < 4; ++row) {
+            EXPECT_FLOAT_EQ(list.transforms[0][col][row], expected[col][row]);
+        }
+    }
+    EXPECT_EQ(list.vertices.size(), c.vertices().size() + 8) << "mesh, eye quad, head quad";
+    EXPECT_EQ(list.vertices[3].x, static_cast<float>(c.vertices()[3].x));
+    // Two characters sharing the model share its textures.
+    ASSERT_TRUE(c.appendTo(list, vp));
+    EXPECT_EQ(list.textures.size(), 3u) << "front or back, head, eye";
+    EXPECT_EQ(list.transforms.size(), 2u);
+    EXPECT_TRUE(validate(list));
+}
+
+TEST(Character, AblationsAndBadUse) {
+    Fixture fx;
+    Character c(fx.model);
+    EXPECT_FALSE(c.advance(0)) << "no clip";
+    c.play(fx.clip, fx.binding);
+    EXPECT_FALSE(c.update({0, 1, 3})) << "update before advance";
+    DrawList list;
+    EXPECT_FALSE(c.appendTo(list, glm::mat4(1.0f))) << "append before update";
+    EXPECT_FALSE(c.advance(std::nan("")));
+    CharacterOptions o;
+    o.retarget.viewDependent = false;
+    Character flat(fx.model, o);
+    flat.play(fx.clip, fx.binding);
+    for (int i = 0; i < 60; ++i) {
+        ASSERT_TRUE(flat.advance(i / 60.0));
+        ASSERT_TRUE(flat.update(orbit(i * 0.1, {0, 0, 0})));
+        EXPECT_FALSE(flat.frame().back);
+        EXPECT_TRUE(flat.parts()[1].visible);
+        EXPECT_NEAR(flat.parts()[1].anchor.x, -0.5, 1e-9)
+            << "Smooth parts at the drawing (w = 1/2)";
+    }
+}
+
+// Nothing is allocated per frame after warm-up, for one character or many sharing a model.
+TEST(Character, NoAllocationPerFrame) {
+    Fixture fx;
+    std::vector<Character> chars;
+    chars.reserve(8);
+    for (int k = 0; k < 8; ++k) {
+        CharacterOptions o;
+        o.start = {k * 1.1 - 4, 0, 0};
+        o.clipOffset = 0.37 * k;
+        chars.emplace_back(fx.model, o);
+        chars.back().play(fx.clip, fx.binding);
+    }
+    DrawList list;
+    const auto frame = [&](int i) {
+        list.clear();
+        for (auto& c : chars) {
+            const double t = i / 60.0;
+            ASSERT_TRUE(c.advance(t));
+            ASSERT_TRUE(c.update(orbit(0.7 * t, {0, 0, 0})));
+            ASSERT_TRUE(c.appendTo(list, glm::mat4(1.0f)));
+        }
+    };
+    for (int i = 0; i < 10; ++i) {
+        frame(i);
+    }
+    gAllocations = 0;
+    gCounting = true;
+    auto probe = std::make_unique<int>(1);  // the counter sees allocations
+    EXPECT_EQ(gAllocations.load(), 1);
+    probe.reset();
+    gAllocations = 0;
+    for (int i = 10; i < 400; ++i) {
+        frame(i);
+    }
+    gCounting = false;
+    EXPECT_EQ(gAllocations.load(), 0);
+}
+
+}  // namespace
+}  // namespace puppet::scene
