@@ -34,3 +34,9 @@ if(TARGET puppet_export)
     SOURCES ExportTest.cpp
     DEPS ${export_deps})
 endif()
+
+if(TARGET puppet_demo_art)
+  puppet_test(demo_drawing_tests LABEL unit
+    SOURCES DemoDrawingTest.cpp
+    DEPS puppet_demo_art)
+endif()
