@@ -11,3 +11,10 @@ puppet_test(buttons_tests LABEL unit
 puppet_test(touch_tests LABEL unit
   SOURCES TouchTest.cpp
   DEPS puppet::touch)
+set(camera_test_sources CameraDecodeTest.cpp FakeCameraTest.cpp)
+if(PUPPET_HAVE_V4L2)
+  list(APPEND camera_test_sources V4l2CameraTest.cpp)
+endif()
+puppet_test(camera_tests LABEL unit
+  SOURCES ${camera_test_sources}
+  DEPS puppet::camera)

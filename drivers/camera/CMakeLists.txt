@@ -1,0 +1,17 @@
+# The camera: frame decoding (MJPEG, YUYV, RGB, NV12), V4L2 over an injectable system-call
+# layer with its fake device, the fake camera (images with faults), libcamera when found.
+set(sources src/Camera.cpp src/FrameDecode.cpp src/FakeCamera.cpp)
+if(PUPPET_HAVE_V4L2)
+  list(APPEND sources src/V4l2Camera.cpp src/FakeV4l2Device.cpp)
+endif()
+if(PUPPET_HAVE_LIBCAMERA)
+  list(APPEND sources src/LibcameraCamera.cpp)
+endif()
+puppet_library(camera SOURCES ${sources} PUBLIC_DEPS puppet::loop puppet::opencv)
+if(PUPPET_HAVE_V4L2)
+  target_compile_definitions(puppet_camera PUBLIC PUPPET_HAVE_V4L2=1)
+endif()
+if(PUPPET_HAVE_LIBCAMERA)
+  target_link_libraries(puppet_camera PRIVATE PkgConfig::LIBCAMERA)
+  target_compile_definitions(puppet_camera PUBLIC PUPPET_HAVE_LIBCAMERA=1)
+endif()

@@ -1,0 +1,135 @@
+#pragma once
+
+// The camera that photographs the child's drawing: a modest preview stream to frame the page,
+// and a still at full resolution. Frames arrive on the loop's thread as BGR cv::Mat. Problems
+// (a corrupt frame, a timeout, an unplugged camera) are reported as DeviceEvents, never thrown:
+// the kiosk keeps running, says what happened, and the driver recovers when it can.
+//
+// Backends: V4L2 (USB document cameras and webcams, V4l2Camera.hpp), libcamera (the board's
+// camera module, LibcameraCamera.hpp, when PUPPET_HAVE_LIBCAMERA), a fake (FakeCamera.hpp:
+// images from files with faults on demand), and null.
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include <opencv2/core.hpp>
+
+#include <puppet/base/Result.hpp>
+#include <puppet/drivers/Device.hpp>
+#include <puppet/drivers/EventLoop.hpp>
+
+namespace puppet::drivers {
+
+struct Size {
+    int width = 0;
+    int height = 0;
+};
+
+struct Frame {
+    // CV_8UC3, BGR. Preview frames borrow the driver's buffer: valid during the callback only
+    // (clone() to keep one). Stills are owned by the receiver.
+    cv::Mat bgr;
+    Instant time{};  // when the sensor captured it (the driver's timestamp) or when it arrived
+    std::uint64_t sequence = 0;
+};
+using FrameHandler = std::function<void(const Frame&)>;
+// Exactly one call per captureStill(): the still, or why there is none.
+using StillHandler = std::function<void(Result<Frame>)>;
+
+struct V4l2CameraConfig {
+    // The device node; empty: the first video-capture device (whose card name or bus contains
+    // `match`, when set). After an unplug the camera is found again by its bus (the same USB
+    // port), then by its card name, since it may come back as another /dev/videoN.
+    std::string device = "/dev/video0";
+    std::string match;
+    Size preview{640, 480};     // the smallest offered size at least this big, like the still's
+    Size maxStill{4096, 3072};  // the still is the largest offered size within this
+    int bufferCount = 4;
+    Duration frameTimeout = std::chrono::seconds(2);  // then Timeout, and the stream restarts
+    int timeoutsBeforeReopen = 2;                     // then the device is closed and reopened
+    Duration stillTimeout = std::chrono::seconds(5);
+    int stillSkipFrames = 2;  // frames dropped after switching mode (auto-exposure settles)
+    Duration reconnectInterval = std::chrono::seconds(1);
+};
+
+struct LibcameraConfig {
+    std::string cameraId;  // empty: the first camera
+    Size preview{640, 480};
+    Size still{0, 0};  // 0x0: the sensor's full resolution
+    Duration stillTimeout = std::chrono::seconds(5);
+};
+
+struct FakeCameraConfig {
+    std::string source;  // an image file, or a folder whose images are shown in name order
+    Size preview{640, 480};
+    double fps = 15;
+    Duration frameTimeout = std::chrono::seconds(2);
+    Duration stillTimeout = std::chrono::seconds(5);
+    Duration frameInterval() const;
+};
+
+struct CameraConfig {
+    std::string backend = "auto";  // "v4l2", "libcamera", "fake", "null" or "auto"
+    V4l2CameraConfig v4l2;
+    LibcameraConfig libcamera;
+    FakeCameraConfig fake;
+};
+
+class Camera {
+public:
+    virtual ~Camera() = default;
+    virtual std::string_view backendName() const = 0;
+    // "HD USB Camera (uvcvideo, usb-0000:01:00.0-1.2) at /dev/video0", for the maintenance screen.
+    virtual std::string description() const = 0;
+    virtual bool connected() const = 0;
+
+    // Starts the preview stream; frames go to the frame handler. If the camera is gone, returns
+    // the reason but remembers the wish: the preview resumes when the camera is back.
+    virtual Status startPreview() = 0;
+    virtual void stopPreview() = 0;
+    virtual bool previewWanted() const = 0;
+    // One still at full resolution, delivered to `done` on the loop's thread (the preview pauses
+    // meanwhile and resumes after). Fails at once if a still is already pending or there is no
+    // camera.
+    virtual Status captureStill(StillHandler done) = 0;
+
+    void setFrameHandler(FrameHandler handler) { frames_ = std::move(handler); }
+    void setStatusHandler(DeviceEventHandler handler) { status_ = std::move(handler); }
+
+protected:
+    void emitFrame(const Frame& f) const {
+        if (frames_) {
+            frames_(f);
+        }
+    }
+    void report(DeviceEventKind kind, std::string message, Instant time) const;
+
+private:
+    FrameHandler frames_;
+    DeviceEventHandler status_;
+};
+
+// No camera: says so on every request.
+class NullCamera final : public Camera {
+public:
+    explicit NullCamera(std::string why = "no camera is connected") : why_(std::move(why)) {}
+    std::string_view backendName() const override { return "null"; }
+    std::string description() const override { return "no camera (" + why_ + ")"; }
+    bool connected() const override { return false; }
+    Status startPreview() override { return fail(Errc::NotFound, why_); }
+    void stopPreview() override {}
+    bool previewWanted() const override { return false; }
+    Status captureStill(StillHandler) override { return fail(Errc::NotFound, why_); }
+
+private:
+    std::string why_;
+};
+
+// The configured backend, then libcamera (if built), then V4L2, then null ("fake" only when
+// asked for); every failure is logged and kept.
+Opened<Camera> openCamera(EventLoop& loop, const CameraConfig& config);
+
+}  // namespace puppet::drivers

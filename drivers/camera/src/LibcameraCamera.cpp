@@ -1,0 +1,468 @@
+#include <algorithm>
+#include <map>
+#include <mutex>
+#include <stdexcept>
+#include <sys/mman.h>
+#include <utility>
+
+#include <libcamera/camera.h>
+#include <libcamera/camera_manager.h>
+#include <libcamera/formats.h>
+#include <libcamera/framebuffer.h>
+#include <libcamera/framebuffer_allocator.h>
+#include <libcamera/request.h>
+#include <libcamera/stream.h>
+
+#include <puppet/base/Log.hpp>
+#include <puppet/drivers/FrameDecode.hpp>
+#include <puppet/drivers/LibcameraCamera.hpp>
+
+namespace puppet::drivers {
+
+namespace {
+
+constexpr std::string_view kComponent = "camera";
+
+std::optional<PixelFormat> formatOf(const libcamera::PixelFormat& f) {
+    namespace fmt = libcamera::formats;
+    if (f == fmt::RGB888) {
+        return PixelFormat::Bgr24;  // DRM RGB888 is B, G, R in memory
+    }
+    if (f == fmt::BGR888) {
+        return PixelFormat::Rgb24;
+    }
+    if (f == fmt::XRGB8888) {
+        return PixelFormat::Bgrx32;
+    }
+    if (f == fmt::YUYV) {
+        return PixelFormat::Yuyv;
+    }
+    if (f == fmt::NV12) {
+        return PixelFormat::Nv12;
+    }
+    if (f == fmt::MJPEG) {
+        return PixelFormat::Mjpeg;
+    }
+    return std::nullopt;
+}
+
+// One process-wide manager: libcamera allows a single CameraManager.
+std::shared_ptr<libcamera::CameraManager> manager() {
+    static std::mutex mutex;
+    static std::weak_ptr<libcamera::CameraManager> shared;
+    std::lock_guard lock(mutex);
+    if (auto m = shared.lock()) {
+        return m;
+    }
+    auto m = std::make_shared<libcamera::CameraManager>();
+    if (const int r = m->start(); r < 0) {
+        throw std::runtime_error("libcamera's camera manager does not start: " + errnoText(-r));
+    }
+    shared = m;
+    return m;
+}
+
+struct Mapping {
+    void* data = MAP_FAILED;
+    std::size_t length = 0;
+};
+
+}  // namespace
+
+struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Impl> {
+    Impl(EventLoop& l, LibcameraConfig c, LibcameraCamera& o)
+        : loop(l), config(std::move(c)), owner(o), stillTimer(l, [this] { onStillTimeout(); }) {}
+    ~Impl() { teardown(); }
+
+    void setup();
+    void teardown();
+    Status start();
+    void stop();
+    void queue(libcamera::Request* r);
+    // libcamera's thread:
+    void requestComplete(libcamera::Request* r);
+    void cameraRemoved(std::shared_ptr<libcamera::Camera> c);
+    void cameraAdded(std::shared_ptr<libcamera::Camera> c);
+    // The loop's thread:
+    void process(libcamera::Request* r);
+    void onStillTimeout();
+    void finishStill(Result<Frame> r);
+    std::span<const std::uint8_t> bytesOf(libcamera::FrameBuffer* b);
+
+    EventLoop& loop;
+    LibcameraConfig config;
+    LibcameraCamera& owner;
+    std::shared_ptr<libcamera::CameraManager> cm;
+    std::shared_ptr<libcamera::Camera> camera;
+    std::string id;
+    std::unique_ptr<libcamera::CameraConfiguration> cameraConfig;
+    std::unique_ptr<libcamera::FrameBufferAllocator> allocator;
+    std::vector<std::unique_ptr<libcamera::Request>> requests;
+    std::map<const libcamera::FrameBuffer*, Mapping> mappings;
+    libcamera::Stream* preview = nullptr;
+    libcamera::Stream* still = nullptr;
+    PixelFormat previewFormat = PixelFormat::Bgr24;
+    PixelFormat stillFormat = PixelFormat::Bgr24;
+    Size previewSize, stillSize;
+    int previewStride = 0, stillStride = 0;
+    std::size_t nextStillBuffer = 0;
+    bool running = false;
+    bool wantPreview = false;
+    bool stillOnRequest = false;  // a still buffer is attached to a queued request
+    StillHandler pendingStill;
+    cv::Mat bgr;
+    Timer stillTimer;
+};
+
+void LibcameraCamera::Impl::setup() {
+    cm = manager();
+    auto cameras = cm->cameras();
+    if (cameras.empty()) {
+        throw std::runtime_error("libcamera lists no cameras");
+    }
+    for (const auto& c : cameras) {
+        if (config.cameraId.empty() || c->id() == config.cameraId) {
+            camera = c;
+            break;
+        }
+    }
+    if (!camera) {
+        throw std::runtime_error("libcamera has no camera '" + config.cameraId + "'");
+    }
+    id = camera->id();
+    if (const int r = camera->acquire(); r < 0) {
+        camera.reset();
+        throw std::runtime_error("camera " + id + " is busy: " + errnoText(-r));
+    }
+    cameraConfig = camera->generateConfiguration(
+        {libcamera::StreamRole::Viewfinder, libcamera::StreamRole::StillCapture});
+    if (!cameraConfig || cameraConfig->size() != 2) {
+        teardown();
+        throw std::runtime_error("camera " + id + " cannot stream a preview and stills together");
+    }
+    auto& vf = cameraConfig->at(0);
+    vf.pixelFormat = libcamera::formats::RGB888;
+    vf.size = libcamera::Size(static_cast<unsigned>(config.preview.width),
+                              static_cast<unsigned>(config.preview.height));
+    vf.bufferCount = 4;
+    auto& st = cameraConfig->at(1);
+    st.pixelFormat = libcamera::formats::RGB888;
+    if (config.still.width > 0 && config.still.height > 0) {
+        st.size = libcamera::Size(static_cast<unsigned>(config.still.width),
+                                  static_cast<unsigned>(config.still.height));
+    }
+    st.bufferCount = 1;
+    if (cameraConfig->validate() == libcamera::CameraConfiguration::Invalid) {
+        teardown();
+        throw std::runtime_error("camera " + id + " refuses every configuration we asked for");
+    }
+    const auto pf = formatOf(vf.pixelFormat);
+    const auto sf = formatOf(st.pixelFormat);
+    if (!pf || !sf) {
+        const std::string names = vf.pixelFormat.toString() + ", " + st.pixelFormat.toString();
+        teardown();
+        throw std::runtime_error("camera " + id + " offers only formats we cannot read: " + names);
+    }
+    if (const int r = camera->configure(cameraConfig.get()); r < 0) {
+        teardown();
+        throw std::runtime_error("camera " + id + " cannot be configured: " + errnoText(-r));
+    }
+    previewFormat = *pf;
+    stillFormat = *sf;
+    preview = vf.stream();
+    still = st.stream();
+    previewSize = {static_cast<int>(vf.size.width), static_cast<int>(vf.size.height)};
+    stillSize = {static_cast<int>(st.size.width), static_cast<int>(st.size.height)};
+    previewStride = static_cast<int>(vf.stride);
+    stillStride = static_cast<int>(st.stride);
+
+    allocator = std::make_unique<libcamera::FrameBufferAllocator>(camera);
+    for (libcamera::Stream* s : {preview, still}) {
+        if (allocator->allocate(s) < 0) {
+            teardown();
+            throw std::runtime_error("camera " + id + ": cannot allocate buffers");
+        }
+        for (const auto& b : allocator->buffers(s)) {
+            // The planes of one buffer share a dmabuf; map it once from 0 to its last byte.
+            const auto& planes = b->planes();
+            std::size_t length = 0;
+            for (const auto& p : planes) {
+                length = std::max<std::size_t>(length, std::size_t{p.offset} + p.length);
+            }
+            void* data = ::mmap(nullptr, length, PROT_READ, MAP_SHARED, planes[0].fd.get(), 0);
+            if (data == MAP_FAILED) {
+                teardown();
+                throw std::runtime_error("camera " + id + ": cannot map a buffer");
+            }
+            mappings[b.get()] = Mapping{data, length};
+        }
+    }
+    for (const auto& b : allocator->buffers(preview)) {
+        auto r = camera->createRequest(requests.size());
+        if (!r || r->addBuffer(preview, b.get()) < 0) {
+            teardown();
+            throw std::runtime_error("camera " + id + ": cannot create a request");
+        }
+        requests.push_back(std::move(r));
+    }
+    camera->requestCompleted.connect(this, &Impl::requestComplete);
+    log::info(kComponent,
+              "libcamera " + id + ": preview " + vf.toString() + ", still " + st.toString());
+}
+
+void LibcameraCamera::Impl::teardown() {
+    stop();
+    if (camera) {
+        camera->requestCompleted.disconnect(this);
+    }
+    requests.clear();
+    for (auto& [b, m] : mappings) {
+        ::munmap(m.data, m.length);
+    }
+    mappings.clear();
+    allocator.reset();
+    cameraConfig.reset();
+    if (camera) {
+        camera->release();
+        camera.reset();
+    }
+    preview = still = nullptr;
+}
+
+Status LibcameraCamera::Impl::start() {
+    if (running) {
+        return {};
+    }
+    if (!camera) {
+        return fail(Errc::DeviceError, "the camera is not connected");
+    }
+    if (const int r = camera->start(); r < 0) {
+        return fail(Errc::DeviceError, "camera " + id + " does not start: " + errnoText(-r));
+    }
+    running = true;
+    for (auto& r : requests) {
+        queue(r.get());
+    }
+    return {};
+}
+
+void LibcameraCamera::Impl::stop() {
+    if (running && camera) {
+        running = false;
+        camera->stop();  // completes (cancels) every queued request before returning
+    }
+    stillOnRequest = false;
+}
+
+void LibcameraCamera::Impl::queue(libcamera::Request* r) {
+    if (pendingStill && !stillOnRequest) {
+        const auto& buffers = allocator->buffers(still);
+        if (r->addBuffer(still, buffers[nextStillBuffer % buffers.size()].get()) == 0) {
+            stillOnRequest = true;
+            ++nextStillBuffer;
+        }
+    }
+    if (camera->queueRequest(r) < 0) {
+        log::warning(kComponent, "camera " + id + ": a request was refused");
+    }
+}
+
+void LibcameraCamera::Impl::requestComplete(libcamera::Request* r) {
+    // libcamera's thread: hand the request to the loop. The weak pointer makes a completion
+    // that arrives after the camera object is gone a no-op.
+    std::weak_ptr<Impl> self = weak_from_this();
+    loop.post([self, r] {
+        if (auto impl = self.lock()) {
+            impl->process(r);
+        }
+    });
+}
+
+std::span<const std::uint8_t> LibcameraCamera::Impl::bytesOf(libcamera::FrameBuffer* b) {
+    const auto it = mappings.find(b);
+    if (it == mappings.end()) {
+        return {};
+    }
+    std::size_t used = 0;
+    const auto& meta = b->metadata();
+    const auto& planes = b->planes();
+    for (std::size_t i = 0; i < planes.size(); ++i) {
+        used =
+            std::max<std::size_t>(used, std::size_t{planes[i].offset} + meta.planes()[i].bytesused);
+    }
+    return {static_cast<const std::uint8_t*>(it->second.data), std::min(used, it->second.length)};
+}
+
+void LibcameraCamera::Impl::process(libcamera::Request* r) {
+    if (r->status() == libcamera::Request::RequestCancelled || !running) {
+        return;
+    }
+    const Instant now = loop.now();
+    if (libcamera::FrameBuffer* b = r->findBuffer(still); b && pendingStill) {
+        stillOnRequest = false;
+        Frame f;
+        f.time = plausibleTimestamp(
+            fromNanoseconds(static_cast<std::int64_t>(b->metadata().timestamp)), now);
+        f.sequence = b->metadata().sequence;
+        auto s = decodeFrame(stillFormat, bytesOf(b), stillSize.width, stillSize.height,
+                             stillStride, f.bgr);
+        if (s) {
+            finishStill(std::move(f));
+        } else {
+            finishStill(tl::unexpected(s.error()));
+        }
+    }
+    if (libcamera::FrameBuffer* b = r->findBuffer(preview); b && wantPreview) {
+        if (auto s = decodeFrame(previewFormat, bytesOf(b), previewSize.width, previewSize.height,
+                                 previewStride, bgr);
+            s) {
+            owner.emitFrame(
+                Frame{bgr,
+                      plausibleTimestamp(
+                          fromNanoseconds(static_cast<std::int64_t>(b->metadata().timestamp)), now),
+                      b->metadata().sequence});
+        } else {
+            owner.report(DeviceEventKind::Dropped, "camera frame skipped: " + s.error().message,
+                         now);
+        }
+    }
+    if (!running) {
+        return;  // the handler stopped the preview
+    }
+    if (!wantPreview && !pendingStill) {
+        stop();
+        return;
+    }
+    r->reuse(libcamera::Request::Default);
+    const auto& buffers = allocator->buffers(preview);
+    if (r->cookie() >= buffers.size() || r->addBuffer(preview, buffers[r->cookie()].get()) < 0) {
+        owner.report(DeviceEventKind::Error, "camera " + id + ": a request cannot be reused", now);
+        return;
+    }
+    queue(r);
+}
+
+void LibcameraCamera::Impl::cameraRemoved(std::shared_ptr<libcamera::Camera> c) {
+    std::weak_ptr<Impl> self = weak_from_this();
+    const std::string removed = c->id();
+    loop.post([self, removed] {
+        auto impl = self.lock();
+        if (!impl || !impl->camera || removed != impl->id) {
+            return;
+        }
+        impl->running = false;  // its requests are gone with it
+        impl->teardown();
+        impl->owner.report(
+            DeviceEventKind::Disconnected,
+            "camera " + removed + " was removed; the kiosk keeps running and waits for it",
+            impl->loop.now());
+        impl->finishStill(fail(Errc::DeviceError, "the camera went away"));
+    });
+}
+
+void LibcameraCamera::Impl::cameraAdded(std::shared_ptr<libcamera::Camera> c) {
+    std::weak_ptr<Impl> self = weak_from_this();
+    const std::string added = c->id();
+    loop.post([self, added] {
+        auto impl = self.lock();
+        if (!impl || impl->camera || added != impl->id) {
+            return;
+        }
+        try {
+            impl->setup();
+        } catch (const std::exception& e) {
+            impl->owner.report(DeviceEventKind::Error, e.what(), impl->loop.now());
+            return;
+        }
+        impl->owner.report(DeviceEventKind::Reconnected, "camera " + added + " is back",
+                           impl->loop.now());
+        if (impl->wantPreview) {
+            if (auto s = impl->start(); !s) {
+                impl->owner.report(DeviceEventKind::Error, s.error().message, impl->loop.now());
+            }
+        }
+    });
+}
+
+void LibcameraCamera::Impl::finishStill(Result<Frame> result) {
+    stillTimer.stop();
+    auto done = std::move(pendingStill);
+    pendingStill = nullptr;
+    if (done) {
+        done(std::move(result));
+    }
+}
+
+void LibcameraCamera::Impl::onStillTimeout() {
+    finishStill(fail(Errc::DeviceError, "no still from camera " + id + " in time"));
+}
+
+LibcameraCamera::LibcameraCamera(EventLoop& loop, const LibcameraConfig& config)
+    : impl_(std::make_shared<Impl>(loop, config, *this)) {
+    impl_->setup();
+    impl_->cm->cameraRemoved.connect(impl_.get(), &Impl::cameraRemoved);
+    impl_->cm->cameraAdded.connect(impl_.get(), &Impl::cameraAdded);
+}
+
+LibcameraCamera::~LibcameraCamera() {
+    impl_->cm->cameraRemoved.disconnect(impl_.get());
+    impl_->cm->cameraAdded.disconnect(impl_.get());
+    impl_->teardown();
+}
+
+std::vector<std::string> LibcameraCamera::listCameras() {
+    std::vector<std::string> ids;
+    for (const auto& c : manager()->cameras()) {
+        ids.push_back(c->id());
+    }
+    return ids;
+}
+
+std::string LibcameraCamera::description() const {
+    return "libcamera " + impl_->id + " (preview " + std::to_string(impl_->previewSize.width) +
+           "x" + std::to_string(impl_->previewSize.height) + ", still " +
+           std::to_string(impl_->stillSize.width) + "x" + std::to_string(impl_->stillSize.height) +
+           ")" + (impl_->camera ? "" : " [disconnected]");
+}
+
+bool LibcameraCamera::connected() const {
+    return impl_->camera != nullptr;
+}
+
+bool LibcameraCamera::previewWanted() const {
+    return impl_->wantPreview;
+}
+
+Status LibcameraCamera::startPreview() {
+    impl_->wantPreview = true;
+    return impl_->start();
+}
+
+void LibcameraCamera::stopPreview() {
+    impl_->wantPreview = false;
+    if (!impl_->pendingStill) {
+        impl_->stop();
+    }
+}
+
+Status LibcameraCamera::captureStill(StillHandler done) {
+    if (impl_->pendingStill) {
+        return fail(Errc::InvalidArgument, "a still is already being taken");
+    }
+    if (!impl_->camera) {
+        return fail(Errc::DeviceError, "the camera is not connected");
+    }
+    impl_->pendingStill = std::move(done);
+    impl_->stillTimer.start(impl_->config.stillTimeout);
+    if (!impl_->running) {
+        if (auto s = impl_->start(); !s) {
+            impl_->pendingStill = nullptr;
+            impl_->stillTimer.stop();
+            return s;
+        }
+    }
+    // The still buffer goes onto the next request that is requeued.
+    return {};
+}
+
+}  // namespace puppet::drivers

@@ -1,0 +1,172 @@
+#include <chrono>
+#include <optional>
+#include <stdexcept>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <puppet/drivers/FakeCamera.hpp>
+#include <puppet/testing/TestData.hpp>
+
+#if PUPPET_HAVE_LIBCAMERA
+#include <puppet/drivers/LibcameraCamera.hpp>
+#endif
+
+namespace puppet::drivers {
+namespace {
+
+using namespace std::chrono_literals;
+
+class FakeCameraTest : public ::testing::Test {
+protected:
+    void start(FakeCamera& cam) {
+        cam.setFrameHandler([this](const Frame& f) { frames_.push_back(f.bgr.clone()); });
+        cam.setStatusHandler([this](const DeviceEvent& e) { events_.push_back(e); });
+    }
+    std::vector<DeviceEventKind> kinds() const {
+        std::vector<DeviceEventKind> k;
+        for (const auto& e : events_) {
+            k.push_back(e.kind);
+        }
+        return k;
+    }
+    FakeClock clock_;
+    EventLoop loop_{clock_};
+    std::vector<cv::Mat> frames_;
+    std::vector<DeviceEvent> events_;
+};
+
+TEST_F(FakeCameraTest, FramesFromAFolderOfRealImagesAtThePreviewSize) {
+    PUPPET_REQUIRE_DATA(folder, "animated-drawings/characters/char4");
+    FakeCameraConfig config;
+    config.source = folder.string();
+    config.fps = 10;
+    FakeCamera cam(loop_, config);
+    start(cam);
+    EXPECT_EQ(cam.imageCount(), 4u);  // joint_overlay, mask, original_img, texture
+    EXPECT_NE(cam.description().find("4 images"), std::string::npos);
+    ASSERT_TRUE(cam.startPreview());
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1050ms));
+    EXPECT_EQ(frames_.size(), 10u);  // 10 fps
+    ASSERT_FALSE(frames_.empty());
+    // texture.png is 216x475: fitted into 640x480, aspect kept, even sizes.
+    EXPECT_LE(frames_[0].cols, 640);
+    EXPECT_LE(frames_[0].rows, 480);
+    EXPECT_EQ(frames_[0].cols % 2, 0);
+    cam.stopPreview();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1s));
+    EXPECT_EQ(frames_.size(), 10u);
+}
+
+TEST_F(FakeCameraTest, StillIsTheFullImageAndTheNextDrawingFollows) {
+    PUPPET_REQUIRE_DATA(photo, "animated-drawings/drawings/garlic.png");
+    cv::Mat a = cv::imread(photo.string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(a.empty());
+    cv::Mat b(600, 800, CV_8UC3, cv::Scalar(255, 255, 255));
+    FakeCamera cam(loop_, {a, b}, FakeCameraConfig{});
+    start(cam);
+    ASSERT_TRUE(cam.startPreview());
+    std::optional<Result<Frame>> still;
+    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) { still = std::move(r); }));
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 200ms));
+    ASSERT_TRUE(still && *still);
+    EXPECT_EQ((*still)->bgr.size(), a.size());
+    EXPECT_GT(cv::PSNR((*still)->bgr, a), 33.0);
+    EXPECT_EQ(cam.currentImage(), 1u);
+    frames_.clear();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 200ms));
+    ASSERT_FALSE(frames_.empty());
+    EXPECT_EQ(frames_.back().size(), cv::Size(640, 480));  // 800x600 fitted
+}
+
+TEST_F(FakeCameraTest, FaultsOnDemand) {
+    cv::Mat page(480, 640, CV_8UC3, cv::Scalar(230, 230, 230));
+    cv::rectangle(page, {100, 100}, {500, 400}, cv::Scalar(20, 20, 200), 8);
+    FakeCameraConfig config;
+    config.fps = 10;
+    config.frameTimeout = 1s;
+    FakeCamera cam(loop_, {page}, config);
+    start(cam);
+    ASSERT_TRUE(cam.startPreview());
+    cam.corruptNextFrame();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    cam.truncateNextFrame();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    cam.blankNextFrame();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    ASSERT_EQ(kinds(),
+              (std::vector<DeviceEventKind>{DeviceEventKind::Dropped, DeviceEventKind::Dropped}));
+    EXPECT_NE(events_[0].message.find("damaged headers"), std::string::npos) << events_[0].message;
+    EXPECT_NE(events_[1].message.find("truncated"), std::string::npos);
+    ASSERT_EQ(frames_.size(), 1u);
+    EXPECT_LT(cv::norm(frames_[0], cv::NORM_INF), 8.0);  // the blank frame (JPEG noise aside)
+    EXPECT_EQ(cam.stats().dropped, 2u);
+
+    cam.stall();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1050ms));
+    EXPECT_EQ(kinds().back(), DeviceEventKind::Timeout);
+    cam.resume();
+    const std::size_t before = frames_.size();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    EXPECT_EQ(frames_.size(), before + 1);
+    EXPECT_GT(cv::PSNR(frames_.back(), page), 30.0);
+
+    std::optional<Result<Frame>> still;
+    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) { still = std::move(r); }));
+    cam.disconnect();
+    EXPECT_EQ(kinds().back(), DeviceEventKind::Disconnected);
+    ASSERT_TRUE(still);
+    EXPECT_FALSE(*still);
+    EXPECT_FALSE(cam.connected());
+    EXPECT_FALSE(cam.startPreview());
+    const std::size_t whileGone = frames_.size();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 3s));
+    EXPECT_EQ(frames_.size(), whileGone);
+    EXPECT_NE(kinds().back(), DeviceEventKind::Timeout);  // gone is not "slow"
+    cam.reconnect();
+    EXPECT_EQ(kinds().back(), DeviceEventKind::Reconnected);
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 300ms));
+    EXPECT_EQ(frames_.size(), whileGone + 3);
+}
+
+TEST_F(FakeCameraTest, BadSourcesAreRefusedWithTheReason) {
+    FakeCameraConfig config;
+    config.source = "/nonexistent/folder";
+    EXPECT_THROW(FakeCamera(loop_, config), std::runtime_error);
+    config.fps = 0;
+    EXPECT_THROW(FakeCamera(loop_, {cv::Mat(4, 4, CV_8UC3)}, config), std::runtime_error);
+    config.fps = 10;
+    EXPECT_THROW(FakeCamera(loop_, {cv::Mat(4, 4, CV_8UC1)}, config), std::runtime_error);
+}
+
+TEST(CameraFactory, ForcedFakeCamera) {
+    PUPPET_REQUIRE_DATA(photo, "animated-drawings/drawings/garlic.png");
+    EventLoop loop;
+    CameraConfig config;
+    config.backend = "fake";
+    config.fake.source = photo.string();
+    auto opened = openCamera(loop, config);
+    EXPECT_EQ(opened.backend, "fake");
+    EXPECT_TRUE(opened.failures.empty());
+    EXPECT_TRUE(opened.device->connected());
+}
+
+#if PUPPET_HAVE_LIBCAMERA
+TEST(LibcameraCamera, NoCameraIsAnErrorNotACrash) {
+    if (!LibcameraCamera::listCameras().empty()) {
+        GTEST_SKIP() << "this machine has a libcamera camera (the hw test covers it)";
+    }
+    EventLoop loop;
+    try {
+        LibcameraCamera cam(loop, LibcameraConfig{});
+        FAIL() << "expected an exception";
+    } catch (const std::runtime_error& e) {
+        EXPECT_NE(std::string(e.what()).find("lists no cameras"), std::string::npos) << e.what();
+    }
+}
+#endif
+
+}  // namespace
+}  // namespace puppet::drivers
