@@ -18,3 +18,7 @@ endif()
 puppet_test(camera_tests LABEL unit
   SOURCES ${camera_test_sources}
   DEPS puppet::camera)
+puppet_test(devices_hw_tests LABEL hw
+  SOURCES HwDevicesTest.cpp
+  DEPS puppet::camera puppet::buttons puppet::touch
+  TIMEOUT 120)
