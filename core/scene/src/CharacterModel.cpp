@@ -155,12 +155,10 @@ VariantOrder makeOrder(const rig::View& view, const rig::Variant& v) {
 
 }  // namespace
 
-Result<CharacterModel> CharacterModel::create(const rig::Rig& rig) {
+Result<retarget::Figure> figureFromRig(const rig::Rig& rig) {
     if (!(rig.heightPx > 0) || !(rig.legLengthPx > 0)) {
         return fail(Errc::Corrupt, "rig has no figure height or leg length");
     }
-    CharacterModel model;
-    model.rig_ = &rig;
     double ground = 0;
     std::array<std::array<retarget::FeetKey, retarget::kMaxVariants>, 2> keys{};
     std::array<retarget::ViewSpec, 2> specs;
@@ -172,13 +170,39 @@ Result<CharacterModel> CharacterModel::create(const rig::Rig& rig) {
                                            " mesh variants (1 to 4 expected)");
         }
         for (std::size_t i = 0; i < view.variants.size(); ++i) {
+            keys[vi][i] = {view.variants[i].feet.dl, view.variants[i].feet.dr};
+            // The lowest mesh point in either view touches the floor (spec 3.2).
+            for (const auto& p : view.variants[i].mesh.rest) {
+                ground = std::max(ground, -p.y);
+            }
+        }
+        specs[vi].rest = view.joints;
+        specs[vi].limbs = view.limbs;
+        specs[vi].variants =
+            std::span<const retarget::FeetKey>(keys[vi]).first(view.variants.size());
+    }
+    return retarget::makeFigure(specs[0], specs[1], rig.heightPx, rig.legLengthPx, ground);
+}
+
+Result<CharacterModel> CharacterModel::create(const rig::Rig& rig) {
+    auto figure = figureFromRig(rig);
+    if (!figure) {
+        return tl::unexpected(figure.error());
+    }
+    CharacterModel model;
+    model.rig_ = &rig;
+    model.figure_ = *figure;
+    for (std::size_t vi = 0; vi < 2; ++vi) {
+        const rig::View& view = rig.views[vi];
+        if (view.variants.empty() || view.variants.size() > retarget::kMaxVariants) {
+            return fail(Errc::Corrupt, std::string(vi == 0 ? "left" : "right") + " view has " +
+                                           std::to_string(view.variants.size()) +
+                                           " mesh variants (1 to 4 expected)");
+        }
+        for (std::size_t i = 0; i < view.variants.size(); ++i) {
             const rig::Variant& v = view.variants[i];
             if (auto st = validateVariant(rig, v, vi, i); !st) {
                 return tl::unexpected(st.error());
-            }
-            keys[vi][i] = {v.feet.dl, v.feet.dr};
-            for (const auto& p : v.mesh.rest) {
-                ground = std::max(ground, -p.y);
             }
             model.maxVertices_ = std::max(model.maxVertices_, v.mesh.rest.size());
             model.maxTriangles_ = std::max(model.maxTriangles_, v.mesh.triangles.size());
@@ -204,16 +228,7 @@ Result<CharacterModel> CharacterModel::create(const rig::Rig& rig) {
             const auto& pb = view.parts[b];
             return pa.depth != pb.depth ? pa.depth < pb.depth : pa.partId < pb.partId;
         });
-        specs[vi].rest = view.joints;
-        specs[vi].limbs = view.limbs;
-        specs[vi].variants =
-            std::span<const retarget::FeetKey>(keys[vi]).first(view.variants.size());
     }
-    auto figure = retarget::makeFigure(specs[0], specs[1], rig.heightPx, rig.legLengthPx, ground);
-    if (!figure) {
-        return tl::unexpected(figure.error());
-    }
-    model.figure_ = *figure;
     if (!rig.textures.empty()) {
         const std::uint64_t first = newTextureKeys(static_cast<std::uint32_t>(rig.textures.size()));
         for (std::size_t i = 0; i < rig.textures.size(); ++i) {

@@ -44,6 +44,10 @@ struct VariantOrder {
     std::vector<std::vector<std::uint32_t>> segmentTriangles;
 };
 
+// The retargeting figure of a rig (rest joints and limb chains per view, variant feet, height,
+// leg length, ground offset); needs no ARAP data, so tools can use a rig loaded without it.
+Result<retarget::Figure> figureFromRig(const rig::Rig& rig);
+
 class CharacterModel {
 public:
     // Validates what the frame loop relies on (indices in range, ARAP data matching each mesh,
