@@ -1,3 +1,6 @@
 puppet_test(triangulate_tests LABEL unit
   SOURCES TriangulateTest.cpp
   DEPS puppet::triangulate glm::glm)
+puppet_test(rig_tests LABEL unit
+  SOURCES RigTest.cpp
+  DEPS puppet::rig puppet::annotation)

@@ -694,6 +694,17 @@ private:
             }
         }
         const cv::Rect figBox = detail::maskBox(vi.mask);
+        // Box of every segment's pixels with its child segments (one pass over the labels).
+        std::vector<cv::Rect> segBox(a_.segments.size());
+        for (int y = 0; y < vi.segment.rows; ++y) {
+            const std::int16_t* lab = vi.segment.ptr<std::int16_t>(y);
+            for (int x = 0; x < vi.segment.cols; ++x) {
+                for (int s = lab[x]; s >= 0; s = h_.segParent[static_cast<std::size_t>(s)]) {
+                    cv::Rect& b = segBox[static_cast<std::size_t>(s)];
+                    b = b.empty() ? cv::Rect(x, y, 1, 1) : (b | cv::Rect(x, y, 1, 1));
+                }
+            }
+        }
         const glm::dmat3 flipY(1, 0, 0, 0, -1, 0, 0, 0, 1);  // image axes <-> C axes
         const glm::dmat3 flipX(-1, 0, 0, 0, 1, 0, 0, 0, 1);
         for (int pi : h_.partOrder) {
@@ -729,20 +740,10 @@ private:
                 }
             }
             if (L.maskedAncestor < 0 && h_.partOwnerSeg[p] >= 0) {
-                const int s = h_.partOwnerSeg[p];
-                L.enclosingSegment = a_.segments[static_cast<std::size_t>(s)].id;
-                cv::Mat1b sm(vi.segment.size(), std::uint8_t(0));
-                for (int y = 0; y < sm.rows; ++y) {
-                    for (int x = 0; x < sm.cols; ++x) {
-                        const int l = vi.segment(y, x);
-                        if (l >= 0 && h_.segInSubtree(l, s)) {
-                            sm(y, x) = 255;
-                        }
-                    }
-                }
-                const cv::Rect b = detail::maskBox(sm);
-                if (!b.empty()) {
-                    refBox = b;
+                const auto s = static_cast<std::size_t>(h_.partOwnerSeg[p]);
+                L.enclosingSegment = a_.segments[s].id;
+                if (!segBox[s].empty()) {
+                    refBox = segBox[s];
                 }
             }
             // Keyview transforms: given (image axes, anchor-relative) or the spec's defaults.

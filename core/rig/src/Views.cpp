@@ -268,11 +268,16 @@ private:
     // Spec 2.2 step 2: the segment, its child segments, its parts and its keypoints.
     void mirrorSegment(int s) {
         const std::size_t su = static_cast<std::size_t>(s);
+        std::vector<std::uint8_t> inSub(a_.segments.size());
+        for (std::size_t t = 0; t < inSub.size(); ++t) {
+            inSub[t] = h_.segInSubtree(static_cast<int>(t), s) ? 255 : 0;
+        }
         cv::Mat1b sel(v_.mask.size(), std::uint8_t(0));
         for (int y = 0; y < sel.rows; ++y) {
+            const std::int16_t* lab = v_.segment.ptr<std::int16_t>(y);
+            std::uint8_t* out = sel.ptr<std::uint8_t>(y);
             for (int x = 0; x < sel.cols; ++x) {
-                const int l = v_.segment(y, x);
-                sel(y, x) = (l >= 0 && h_.segInSubtree(l, s)) ? 255 : 0;
+                out[x] = lab[x] >= 0 ? inSub[static_cast<std::size_t>(lab[x])] : 0;
             }
         }
         int m2 = 0;

@@ -15,6 +15,8 @@
 #include <puppet/rig/RigFile.hpp>
 #include <puppet/testing/TestData.hpp>
 
+#include "../../rig/SyntheticFigure.hpp"
+
 namespace {
 
 using namespace puppet;
@@ -61,6 +63,21 @@ void BM_RigBuildChar1(benchmark::State& state) {
     }
 }
 BENCHMARK(BM_RigBuildChar1)->Unit(benchmark::kMillisecond)->MinTime(2.0);
+
+// The synthetic figure of the rig tests: orientation cues (two different views), a foot with
+// variants (two meshes per view), eight part regions: the expensive kind of rig.
+void BM_RigBuildSynthetic(benchmark::State& state) {
+    const auto a = rig::testing::figure();
+    for (auto _ : state) {
+        auto r = rig::build(a);
+        if (!r) {
+            state.SkipWithError(r.error().message.c_str());
+            return;
+        }
+        benchmark::DoNotOptimize(r->views[1].variants.size());
+    }
+}
+BENCHMARK(BM_RigBuildSynthetic)->Unit(benchmark::kMillisecond);
 
 void BM_RigLoadChar1(benchmark::State& state) {
     const auto* a = char1();
