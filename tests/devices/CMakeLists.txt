@@ -22,3 +22,6 @@ puppet_test(devices_hw_tests LABEL hw
   SOURCES HwDevicesTest.cpp
   DEPS puppet::camera puppet::buttons puppet::touch
   TIMEOUT 120)
+puppet_test(devices_alloc_tests LABEL unit
+  SOURCES SteadyStateAllocTest.cpp
+  DEPS puppet::camera puppet::touch)

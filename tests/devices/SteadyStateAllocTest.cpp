@@ -1,0 +1,128 @@
+// Per-frame device code allocates nothing once warmed up. This program replaces the global
+// operator new to count allocations while `counting` is set.
+
+#include <atomic>
+#include <chrono>
+#include <cstdlib>
+#include <linux/videodev2.h>
+#include <new>
+#include <unistd.h>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <puppet/drivers/EvdevTouch.hpp>
+#include <puppet/drivers/EventLoop.hpp>
+#include <puppet/drivers/FakeTouchDevice.hpp>
+#include <puppet/drivers/FrameDecode.hpp>
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<long> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t n) {
+    if (counting.load(std::memory_order_relaxed)) {
+        allocations.fetch_add(1, std::memory_order_relaxed);
+    }
+    if (void* p = std::malloc(n ? n : 1)) {
+        return p;
+    }
+    throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+    std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+    std::free(p);
+}
+
+namespace puppet::drivers {
+namespace {
+
+using namespace std::chrono_literals;
+
+struct Count {
+    Count() {
+        allocations = 0;
+        counting = true;
+    }
+    ~Count() { counting = false; }
+    long n() const { return allocations.load(); }
+};
+
+TEST(DeviceAllocations, LoopRoundsWithFdsAndTimers) {
+    EventLoop loop;
+    Pipe p = makePipe();
+    const int fd = p.read.get();
+    FdWatch w(loop, fd, POLLIN, [fd](short) {
+        char c;
+        (void)::read(fd, &c, 1);
+    });
+    Timer t(loop, [] {});
+    const char c = 'x';
+    for (int i = 0; i < 10; ++i) {  // warm up
+        (void)::write(p.write.get(), &c, 1);
+        t.start(0ns);
+        ASSERT_TRUE(loop.runOnce(0ns));
+    }
+    Count count;
+    for (int i = 0; i < 1000; ++i) {
+        (void)::write(p.write.get(), &c, 1);
+        t.start(0ns);
+        (void)loop.runOnce(0ns);
+    }
+    EXPECT_EQ(count.n(), 0);
+}
+
+TEST(DeviceAllocations, TouchFramesThroughTheEvdevReader) {
+    FakeClock clock;
+    EventLoop loop(clock);
+    FakeTouchDevice device(clock);
+    TouchConfig config;
+    EvdevTouchscreen screen(loop, device.opener(), config);
+    long gestures = 0;
+    long contacts = 0;
+    screen.setGestureHandler([&](const Gesture&) { ++gestures; });
+    screen.setContactHandler(
+        [&](std::span<const TouchContact> c) { contacts += static_cast<long>(c.size()); });
+    device.down(0, 100, 100);
+    device.down(1, 600, 300);
+    device.frame();
+    for (int i = 0; i < 10; ++i) {
+        device.move(0, 100 + 5 * i, 100);
+        device.frame();
+        clock.advance(8ms);
+        ASSERT_TRUE(loop.runOnce(0ns));
+    }
+    Count count;
+    for (int i = 0; i < 500; ++i) {
+        device.move(0, 150 + i % 400, 100 + i % 200);
+        device.move(1, 600 - i % 400, 300);
+        device.frame();
+        clock.advance(8ms);
+        (void)loop.runOnce(0ns);
+    }
+    EXPECT_EQ(count.n(), 0);
+    EXPECT_GT(contacts, 1000);
+    EXPECT_GT(gestures, 400);  // drag moves
+}
+
+TEST(DeviceAllocations, YuyvPreviewDecodeReusesItsBuffer) {
+    cv::Mat frame(480, 640, CV_8UC3, cv::Scalar(80, 120, 200));
+    std::vector<std::uint8_t> yuyv;
+    encodeYuyv(frame, yuyv);
+    cv::Mat bgr;
+    ASSERT_TRUE(decodeFrame(PixelFormat::Yuyv, yuyv, 640, 480, 0, bgr));
+    cv::setNumThreads(0);  // OpenCV's thread pool hands out jobs on the heap
+    ASSERT_TRUE(decodeFrame(PixelFormat::Yuyv, yuyv, 640, 480, 0, bgr));
+    Count count;
+    for (int i = 0; i < 20; ++i) {
+        (void)decodeFrame(PixelFormat::Yuyv, yuyv, 640, 480, 0, bgr);
+    }
+    EXPECT_EQ(count.n(), 0);
+}
+
+}  // namespace
+}  // namespace puppet::drivers
