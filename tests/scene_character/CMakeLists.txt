@@ -3,3 +3,8 @@ if(TARGET puppet::scene AND TARGET puppet::rig AND TARGET puppet::retarget)
     SOURCES CharacterTest.cpp
     DEPS puppet::scene puppet::rig puppet::retarget puppet::deform)
 endif()
+if(TARGET puppet::scene AND TARGET puppet::rig AND TARGET puppet::annotation AND TARGET puppet::motion)
+  puppet_test(scene_character_real_tests LABEL integration
+    SOURCES RealCharacterTest.cpp
+    DEPS puppet::scene puppet::rig puppet::annotation puppet::motion)
+endif()
