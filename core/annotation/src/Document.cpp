@@ -629,10 +629,10 @@ std::string toJson(const Annotation& a, const SaveOptions& options) {
     ojson segs = ojson::array();
     for (const auto& s : a.segments) {
         ojson sj = {{"id", s.id},
-                   {"parent", s.parent},
-                   {"dir", name(s.dir)},
-                   {"label", s.label},
-                   {"mask", segmentFile(s.id)}};
+                    {"parent", s.parent},
+                    {"dir", name(s.dir)},
+                    {"label", s.label},
+                    {"mask", segmentFile(s.id)}};
         if (s.mirrorAxisX) {
             sj["mirror_axis_x"] = *s.mirrorAxisX;
         }
@@ -646,14 +646,14 @@ std::string toJson(const Annotation& a, const SaveOptions& options) {
     ojson parts = ojson::array();
     for (const auto& p : a.parts) {
         ojson pj = {{"id", p.id},
-                   {"parent", p.parent},
-                   {"parent_kind", name(p.parentKind)},
-                   {"label", p.label},
-                   {"mask", p.mask.empty() ? ojson(nullptr) : ojson(partFile(p.id))},
-                   {"translate", name(p.translate)},
-                   {"dir", name(p.dir)},
-                   {"enclosed", p.enclosed},
-                   {"hide_on_back", p.hideOnBack}};
+                    {"parent", p.parent},
+                    {"parent_kind", name(p.parentKind)},
+                    {"label", p.label},
+                    {"mask", p.mask.empty() ? ojson(nullptr) : ojson(partFile(p.id))},
+                    {"translate", name(p.translate)},
+                    {"dir", name(p.dir)},
+                    {"enclosed", p.enclosed},
+                    {"hide_on_back", p.hideOnBack}};
         if (p.transformLeft) {
             pj["transform_left"] = matrixJson(*p.transformLeft);
         }

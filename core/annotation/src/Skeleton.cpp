@@ -590,6 +590,24 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
                          g.nodes[static_cast<std::size_t>(jn)].r) /
                         H);
     }
+    // Where each end's limb enters the body, on its way to the body's thickest place (the core):
+    // arms enter above the legs, whatever the medial axis's junctions look like in a blobby body.
+    std::vector<double> entryY;
+    {
+        int core = -1;
+        for (int n = 0; n < static_cast<int>(g.nodes.size()); ++n) {
+            if (g.nodes[static_cast<std::size_t>(n)].alive &&
+                (core < 0 || g.nodes[static_cast<std::size_t>(n)].r >
+                                 g.nodes[static_cast<std::size_t>(core)].r)) {
+                core = n;
+            }
+        }
+        const Rooted tc = root(g, core);
+        for (int l : leaves) {
+            const auto path = upPath(g, tc, l, core);
+            entryY.push_back((path[entry(path, dt, H)].y - y0) / H);
+        }
+    }
     Roles best;
     if (leaves.size() >= 5) {
         for (int h : leaves) {
@@ -607,8 +625,10 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
                     const double leg1 = D(f1) - D(pel), leg2 = D(f2) - D(pel);
                     double base = 3.0 * (yn(f1) + yn(f2)) / 2.0 + 2.0 * (1.0 - yn(h));
                     base -= 4.0 * std::max(0.0, 0.25 - (yn(pel) - yn(h)));
-                    base -= 3.0 * std::max(0.0, 0.15 - (yn(f1) - yn(pel)));
-                    base -= 3.0 * std::max(0.0, 0.15 - (yn(f2) - yn(pel)));
+                    // Legs reach well below the pelvis (a fifth of the height at least): two ends
+                    // of one foot are no pair of feet.
+                    base -= 4.0 * std::max(0.0, 0.22 - (yn(f1) - yn(pel)));
+                    base -= 4.0 * std::max(0.0, 0.22 - (yn(f2) - yn(pel)));
                     base += std::min(0.5, std::min(leg1, leg2));
                     base -= std::abs(leg1 - leg2) / std::max(1e-6, leg1 + leg2);
                     base -= std::abs(P(h).x - P(pel).x) / W;
@@ -626,14 +646,16 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
                                 continue;
                             }
                             double sc = base;
+                            const double legEntry = std::min(entryY[i], entryY[j]);
+                            sc -= 2.0 * std::max(0.0, entryY[k] - legEntry + 0.05);
+                            sc -= 2.0 * std::max(0.0, entryY[m] - legEntry + 0.05);
                             const int s1 = t.lca(a1, pel), s2 = t.lca(a2, pel);
                             double arm[2] = {D(a1) - D(s1), D(a2) - D(s2)};
                             const int sh[2] = {s1, s2}, hand[2] = {a1, a2};
                             for (int q = 0; q < 2; ++q) {
                                 if (sh[q] == pel) {
-                                    sc -= 1.0;
+                                    sc -= 0.2;
                                 }
-                                sc -= 1.0 * std::max(0.0, yn(sh[q]) - (yn(pel) - 0.05));
                                 sc -= 2.0 *
                                       std::max(0.0, yn(hand[q]) - std::min(yn(f1), yn(f2)) + 0.05);
                                 sc -= 3.0 * std::max(0.0, yn(h) - yn(sh[q]));
