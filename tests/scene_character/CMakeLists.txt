@@ -8,3 +8,8 @@ if(TARGET puppet::scene AND TARGET puppet::rig AND TARGET puppet::annotation AND
     SOURCES RealCharacterTest.cpp
     DEPS puppet::scene puppet::rig puppet::annotation puppet::motion)
 endif()
+if(TARGET puppet::scene AND TARGET puppet::rig AND TARGET puppet_render_testsupport AND TARGET puppet_display_headless)
+  puppet_test(scene_character_render_tests LABEL render
+    SOURCES EnclosureRenderTest.cpp
+    DEPS puppet::scene puppet::rig puppet_render_testsupport)
+endif()

@@ -71,7 +71,6 @@ std::vector<PosePoints> wavingMotion(int frames, double turn = 0.5) {
     return out;
 }
 
-
 // The model borrows the rig: build it in place.
 struct Fixture {
     explicit Fixture(const testing::StickOptions& o = {}, int frames = 240, double turn = 0.5)
@@ -322,6 +321,14 @@ TEST(Character, PartsRideOnTheDeformedMesh) {
         const dvec2 e0 = eye.quad[1] - eye.quad[0];
         EXPECT_NEAR(glm::length(e0), 10, 1e-9);
         EXPECT_NEAR(std::remainder(std::atan2(e0.y, e0.x) - turn, 2 * kPi), 0, 1e-9);
+        // The neck quad moves rigidly, so the layer's attach point is the moved anchor carried
+        // by that rigid motion, on the mesh or (right keyview) past its outline.
+        const dvec2 torsoRest = c.view().joints[at(Joint::Torso)];
+        const dvec2 carried =
+            f.joints[at(Joint::Torso)] +
+            glm::dmat2(std::cos(turn), std::sin(turn), -std::sin(turn), std::cos(turn)) *
+                (eye.anchor - torsoRest);
+        EXPECT_LT(glm::length(eye.attach - carried), 1e-7) << "frame " << i;
         // Moved anchor = anchor + interpolated keyview translation.
         const double w = keyviewWeight(f.theta);
         EXPECT_NEAR(eye.anchor.x, -0.5 + (-6) * (1 - w) + 6 * w, 1e-9);

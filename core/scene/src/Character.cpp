@@ -233,10 +233,13 @@ void Character::updateParts() {
         const auto& tri = mesh.triangles[static_cast<std::size_t>(t)];
         const dvec2 r0 = mesh.rest[tri[0]], r1 = mesh.rest[tri[1]], r2 = mesh.rest[tri[2]];
         const dvec2 d0 = deformed_[tri[0]], d1 = deformed_[tri[1]], d2 = deformed_[tri[2]];
-        s.attach = b[0] * d0 + b[1] * d1 + b[2] * d2;
         const glm::dmat2 rest(r1 - r0, r2 - r0), def(d1 - d0, d2 - d0);
         const double det = glm::determinant(rest);
         s.rotation = std::abs(det) > 0 ? polarAngle(def * glm::inverse(rest)) : 0.0;
+        // An anchor off the mesh (clamped barycentrics) keeps its offset from the nearest mesh
+        // point, turned with the triangle, so a keyview may move a part past the outline.
+        const dvec2 onMesh = b[0] * r0 + b[1] * r1 + b[2] * r2;
+        s.attach = b[0] * d0 + b[1] * d1 + b[2] * d2 + rotation(s.rotation) * (s.anchor - onMesh);
         const glm::dmat2 lk(s.map[0][0], s.map[0][1], s.map[1][0], s.map[1][1]);
         s.linear = rotation(s.rotation) * lk;
         s.group = o.triGroup[static_cast<std::size_t>(t)];
