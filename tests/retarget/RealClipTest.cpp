@@ -69,6 +69,7 @@ struct Run {
     std::vector<Frame> frames;
     std::vector<std::array<dvec3, 8>> bone3d;
     std::vector<std::array<double, 8>> alpha2d;
+    std::vector<dvec3> rootUnwrapped;
 };
 
 constexpr std::array<std::array<Joint, 3>, kLimbCount> kSkel{{
@@ -104,6 +105,7 @@ Run retargetClip(const Figure& fig, const motion::Clip& clip, Options opt, doubl
             }
         }
         run.frames.push_back(f);
+        run.rootUnwrapped.push_back(scratch.rootUnwrapped);
         run.bone3d.push_back(v);
         run.alpha2d.push_back(a);
     }
@@ -236,6 +238,132 @@ TEST(RealClips, FairKidsTurningWalk) {
 }
 TEST(RealClips, Cmu94TurningWalk) {
     checkClip("motion/cmu/94_01.bvh", 0);
+}
+
+}  // namespace
+}  // namespace puppet::retarget
+
+namespace puppet::retarget {
+namespace {
+
+// The clip reflected across x = 0 with left and right swapped (spec 6 R9).
+motion::Clip mirrorClip(const motion::Clip& clip) {
+    motion::Clip m = clip;
+    for (std::uint32_t f = 0; f < clip.frameCount; ++f) {
+        for (std::size_t i = 0; i < motion::kClipPoints; ++i) {
+            std::size_t from = i;
+            if (i == motion::kLeftToe || i == motion::kRightToe) {
+                from = i == motion::kLeftToe ? motion::kRightToe : motion::kLeftToe;
+            } else {
+                const std::string_view n = kJointNames[i];
+                if (n.starts_with("left_") || n.starts_with("right_")) {
+                    const std::string other = n.starts_with("left_")
+                                                  ? "right_" + std::string(n.substr(5))
+                                                  : "left_" + std::string(n.substr(6));
+                    from = at(*jointFromName(other));
+                }
+            }
+            glm::vec3 q = clip.points[f * motion::kClipPoints + from];
+            q.x = -q.x;
+            m.points[f * motion::kClipPoints + i] = q;
+        }
+    }
+    return m;
+}
+
+// R1, R2, R6, R7, R9, R10 and the group order of R13 on a real clip.
+void checkProperties(const char* clipPath) {
+    PUPPET_REQUIRE_DATA(charDir, "animated-drawings/characters/char1");
+    PUPPET_REQUIRE_DATA(bvhPath, clipPath);
+    const auto ann = annotation::importAnimatedDrawings(charDir);
+    ASSERT_TRUE(ann);
+    const Figure fig = figureFromAnnotation(*ann);
+    const auto bvh = motion::loadBvh(bvhPath);
+    ASSERT_TRUE(bvh);
+    const auto clip = motion::buildClip(*bvh);
+    ASSERT_TRUE(clip);
+    Options opt;
+    opt.exact = true;
+    const Run a = retargetClip(fig, *clip, opt, 0);
+    const Run again = retargetClip(fig, *clip, opt, 0);
+    const double phi = 0.7;
+    const Run orbited = retargetClip(fig, *clip, opt, phi);
+    const ClipBinding b = *bindClip(*clip);
+    int checked = 0;
+    for (std::size_t i = 0; i < a.frames.size(); ++i) {
+        const Frame& f = a.frames[i];
+        // R10: bitwise identical reruns.
+        ASSERT_EQ(f.joints, again.frames[i].joints) << "frame " << i;
+        // R1: the camera orbited by phi gives theta - phi.
+        EXPECT_NEAR(std::remainder(orbited.frames[i].theta - (f.theta - phi), 2 * kPi), 0, 1e-9);
+        // R2.
+        EXPECT_NEAR(f.normal.y, 0, 1e-15);
+        EXPECT_NEAR(glm::length(f.normal + f.rootView), 0, 1e-12);
+        // R7.
+        if (i > 0) {
+            const dvec3 want = f.legRatio * (a.rootUnwrapped[i] - a.rootUnwrapped[i - 1]);
+            EXPECT_NEAR(glm::length(f.root - a.frames[i - 1].root - want), 0, 1e-12);
+        }
+        // R6: each drawn limb bone along the projection of its skeleton bone.
+        const FigureView& fv = fig.view(f.view);
+        for (std::size_t x = 0; x < kLimbCount; ++x) {
+            const std::size_t y = at(f.driver[x]);
+            const PlaneBasis basis = planeBasis(f.normal, f.s, f.limbNormal[x]);
+            for (std::size_t k = 0; k < 2; ++k) {
+                const dvec3 v = a.bone3d[i][2 * y + k];
+                const dvec2 pr(glm::dot(v, basis.e1), glm::dot(v, basis.e2));
+                if (glm::length(pr) <= 1e-3) {
+                    continue;
+                }
+                const dvec2 c = f.joints[at(fv.limbs[x][k + 1])] - f.joints[at(fv.limbs[x][k])];
+                EXPECT_LT(std::abs(std::atan2(pr.x * c.y - pr.y * c.x, glm::dot(pr, c))), 1e-9);
+                ++checked;
+            }
+        }
+        // R13 (groups).
+        std::array<int, kGroupCount> pos{};
+        for (int k = 0; k < kGroupCount; ++k) {
+            pos[static_cast<std::size_t>(f.order.groups[static_cast<std::size_t>(k)])] = k;
+        }
+        for (std::size_t g = 0; g < kGroupCount; ++g) {
+            for (std::size_t h = 0; h < kGroupCount; ++h) {
+                if (std::abs(f.order.depth[g] - f.order.depth[h]) > 1e-6) {
+                    EXPECT_EQ(pos[g] < pos[h], f.order.depth[g] < f.order.depth[h]);
+                }
+            }
+        }
+    }
+    EXPECT_GT(checked, static_cast<int>(7 * a.frames.size()));
+    EXPECT_GT(b.skeletonLegLength, 0.3);
+
+    // R9 on a symmetric drawing: the mirrored motion gives 2 pi - theta and the mirror image.
+    const Figure sym = testing::testFigure();
+    const Run s = retargetClip(sym, *clip, opt, 0);
+    const Run m = retargetClip(sym, mirrorClip(*clip), opt, 0);
+    int mismatched = 0;
+    for (std::size_t i = 0; i < s.frames.size(); ++i) {
+        EXPECT_NEAR(std::remainder(m.frames[i].theta - (2 * kPi - s.frames[i].theta), 2 * kPi), 0,
+                    1e-6);
+        for (std::size_t j = 0; j < kJointCount; ++j) {
+            const std::string_view n = kJointNames[j];
+            std::size_t jm = j;
+            if (n.starts_with("left_") || n.starts_with("right_")) {
+                jm =
+                    at(*jointFromName(n.starts_with("left_") ? "right_" + std::string(n.substr(5))
+                                                             : "left_" + std::string(n.substr(6))));
+            }
+            const dvec2 p = s.frames[i].joints[j], q = m.frames[i].joints[jm];
+            mismatched += std::abs(q.x + p.x) > 1e-4 || std::abs(q.y - p.y) > 1e-4 ? 1 : 0;
+        }
+    }
+    EXPECT_EQ(mismatched, 0);
+}
+
+TEST(RealClipProperties, FairKidsTurningWalk) {
+    checkProperties("motion/fair-kids/8yr_old_walk.bvh");
+}
+TEST(RealClipProperties, Cmu94TurningWalk) {
+    checkProperties("motion/cmu/94_01.bvh");
 }
 
 }  // namespace
