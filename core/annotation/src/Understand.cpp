@@ -72,7 +72,9 @@ Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions
     u.ms.lighting = msSince(t);
 
     // --- the figure ------------------------------------------------------------------------
-    auto fig = image::segmentFigure(norm, paper, o.figure);
+    // The threshold is local (illumination-invariant by itself) and runs on the photo as it is,
+    // like the predecessor; normalization is for the drawing people see.
+    auto fig = image::segmentFigure(work, paper, o.figure);
     if (!fig) {
         return tl::unexpected(fig.error());
     }

@@ -441,11 +441,17 @@ Result<Page> findPage(const cv::Mat3b& image, const PageOptions& options) {
     page.size = clipped.size();
     page.pageToImage = cv::Matx33d(1, 0, clipped.x, 0, 1, clipped.y, 0, 0, 1);
     page.cutOff = touching;
-    // Paper: the region grown by 3% of the frame so that ink at its edge stays in (analysis
-    // resolution, cropped to the page).
-    cv::Mat1b grown;
+    // Paper: the region's convex hull (a sheet is convex: a coloured-in figure reaching the
+    // frame's edge stays on it, a table beside the sheet does not), grown by 3% of the frame so
+    // that ink at its edge stays in (analysis resolution, cropped to the page).
+    cv::Mat1b grown(comp.size(), std::uint8_t{0});
+    {
+        std::vector<cv::Point> hull;
+        cv::convexHull(contour, hull);
+        cv::fillConvexPoly(grown, hull, 255);
+    }
     const int kg = std::max(3, side * 3 / 100) | 1;
-    cv::dilate(comp, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {kg, kg}));
+    cv::dilate(grown, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {kg, kg}));
     page.paper = grown(box).clone();
     return page;
 }

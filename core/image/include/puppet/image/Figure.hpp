@@ -21,7 +21,7 @@ struct FigureOptions {
     double adaptiveC = 8.0;            // grey levels darker than the neighbourhood mean
     int closeIterations = 2;           // 3x3 closing, then
     int dilateIterations = 2;          // 3x3 dilation (the outline's width is part of the figure)
-    double gapRadiusFraction = 0.008;  // of the longer side: outline gaps bridged for filling
+    double gapRadiusFraction = 0.004;  // of the longer side: outline gaps bridged for filling
     double maxInkFraction = 0.30;      // more ink than this on the paper: noise or texture
     double minFigureFraction = 0.08;   // the figure's box must span 8% of the longer side
     int maxScribbleLoops = 45;         // more small closed loops than this: a scribble
