@@ -433,3 +433,41 @@ TEST(Character, NoAllocationPerFrame) {
 
 }  // namespace
 }  // namespace puppet::scene
+
+namespace puppet::scene {
+namespace {
+
+// Story mode: the page sits where the drawing's rest pose covers its own footprint.
+TEST(Character, StoryPageUnderTheRestPose) {
+    rig::Rig r = testing::stickRig();
+    Fixture plain;
+    EXPECT_EQ(Character(plain.model).storyPage(), nullptr) << "no background, no page";
+    r.background = 0;
+    auto model = CharacterModel::create(r);
+    ASSERT_TRUE(model);
+    CharacterOptions o;
+    o.start = {2, 0, 0};
+    Character c(*model, o);
+    const StoryPage* page = c.storyPage();
+    ASSERT_NE(page, nullptr);
+    const double kappa = 1.0 / r.heightPx;
+    const double rootY = kappa * model->figure().groundPx;
+    // Drawing px x in [-0.5, 399.5], y in [-0.5, 499.5]; the root pixel (200, 250) at the start.
+    EXPECT_NEAR(page->worldMin.x, 2 + kappa * (-200.5), 1e-12);
+    EXPECT_NEAR(page->worldMax.x, 2 + kappa * 199.5, 1e-12);
+    EXPECT_NEAR(page->worldMax.y, rootY + kappa * 250.5, 1e-12);
+    EXPECT_NEAR(page->worldMin.y, rootY - kappa * 249.5, 1e-12);
+    EXPECT_EQ(page->texture.key, model->texture(0).key);
+    // The character's first frame stands on that spot.
+    const motion::Clip clip = retarget::testing::clipFrom({retarget::testing::tPose()});
+    const auto binding = *retarget::bindClip(clip);
+    c.play(clip, binding);
+    const auto pose = c.advance(0);
+    ASSERT_TRUE(pose);
+    EXPECT_NEAR(pose->root.x, 2, 1e-12);
+    EXPECT_NEAR(pose->root.y, rootY, 1e-12);
+    EXPECT_NEAR(pose->lift, 0, 1e-12);
+}
+
+}  // namespace
+}  // namespace puppet::scene
