@@ -85,6 +85,12 @@ Result<Clip> decodeClip(std::span<const std::uint8_t> file) {
     if (!opened) {
         return fail(opened.error().code, "clip file: " + opened.error().message);
     }
+    // The container's reserved words (bytes 12-15 and 28-31) are outside the checksum.
+    for (std::size_t i : {12u, 13u, 14u, 15u, 28u, 29u, 30u, 31u}) {
+        if (file[i] != 0) {
+            return tl::unexpected(corrupt("reserved header bytes are not zero").error());
+        }
+    }
     bin::Reader r(opened->payload);
     Clip clip;
     ClipInfo& info = clip.info;

@@ -173,7 +173,7 @@ Pose run(double t, double period) {
     GaitStyle s;
     s.thighAmp = 34;
     s.thighBias = 10;
-    s.kneeScale = 1.6;
+    s.kneeScale = 1.45;
     s.armAmp = 32;
     s.elbow = 80;
     s.elbowSwing = 15;
@@ -185,8 +185,9 @@ Pose run(double t, double period) {
     p.leftArm.bendIn = 0.4;
     p.rightArm.bendIn = 0.4;
     p.spineBend = 6;
-    // A flight phase after each push-off.
-    p.air = 0.07 * (std::max(0.0, sinc(2 * phase - 0.1)));
+    // A flight phase after each push-off, landing at the start of the loop and halfway.
+    const double flight = std::max(0.0, sinc(2 * phase));
+    p.air = 0.08 * flight * flight;
     p.z = 1.25 * strideLength(s.thighAmp) * (t / period);
     return p;
 }
@@ -216,14 +217,24 @@ Pose wave(double t, double period) {
     return p;
 }
 
+constexpr std::array<Key, 9> kJumpCrouch = {{{0, 0},
+                                             {0.12, 0},
+                                             {0.3, 1},
+                                             {0.38, 0.95},
+                                             {0.47, 0},
+                                             {0.69, 0},
+                                             {0.76, 0.8},
+                                             {0.86, 0.25},
+                                             {0.95, 0}}};
+constexpr std::array<Key, 8> kJumpArms = {
+    {{0, 2}, {0.14, 2}, {0.32, -50}, {0.49, 150}, {0.6, 160}, {0.72, 40}, {0.84, -10}, {0.94, 2}}};
+
 Pose jump(double t, double period) {
     Pose p = standing();
     const double u = t / period;
-    // Crouch (0.15-0.38), push off (0.38-0.47), flight (0.47-0.69), land (0.69-0.8), recover.
-    const double crouch = bump(u, 0.12, 0.48) * (u < 0.3 ? 1.0 : 1.0);
-    const double land = bump(u, 0.64, 0.92);
-    const double tuck = bump(u, 0.46, 0.7);
-    const double dip = std::max(crouch, 0.8 * land);
+    // Crouch (0.12-0.3), push off (0.38-0.47), flight (0.47-0.69), land (0.69-0.8), recover.
+    const double dip = std::max(0.0, spline(kJumpCrouch, u));
+    const double tuck = bump(u, 0.47, 0.69);
     for (LegPose* leg : {&p.leftLeg, &p.rightLeg}) {
         leg->flex = 4 + 62 * dip + 45 * tuck;
         leg->knee = 4 + 100 * dip + 70 * tuck;
@@ -236,10 +247,9 @@ Pose jump(double t, double period) {
     // Arms swing back in the crouch and up through the flight.
     const double up = bump(u, 0.3, 0.78);
     for (ArmPose* arm : {&p.leftArm, &p.rightArm}) {
-        arm->flex =
-            -45 * crouch * (u < 0.34 ? 1.0 : 0.0) + 165 * up - 20 * land * (u > 0.78 ? 1 : 0);
-        arm->abduct = 10 + 25 * up;
-        arm->elbow = 15 + 10 * up;
+        arm->flex = spline(kJumpArms, u);
+        arm->abduct = 10 + 40 * up;  // a V overhead at the top
+        arm->elbow = 15 - 8 * up;
     }
     p.air = u > 0.47 && u < 0.69 ? 0.36 * std::sin(std::numbers::pi * (u - 0.47) / 0.22) : 0.0;
     return p;
@@ -333,7 +343,19 @@ Pose cartwheel(double t, double period) {
     const double u = t / period;
     // Arms go up (0-0.15), the body wheels over the hands to its left (0.18-0.78), lands and
     // the arms come down (0.8-1). Facing stays to the front: the turn is about the chest's normal.
-    const double wheel = smoother((u - 0.18) / 0.6);
+    // Wheel progress at an even pace, eased in over 0.18-0.28 and out over 0.68-0.78.
+    auto pace = [](double x) {
+        return smoother((x - 0.18) / 0.1) - smoother((x - 0.68) / 0.1);
+    };
+    auto progress = [&](double x) {
+        constexpr int kSteps = 400;
+        double sum = 0;
+        for (int i = 0; i < kSteps; ++i) {
+            sum += pace(0.18 + (std::clamp(x, 0.18, 0.78) - 0.18) * (i + 0.5) / kSteps);
+        }
+        return sum * (std::clamp(x, 0.18, 0.78) - 0.18) / kSteps;
+    };
+    const double wheel = progress(u) / progress(1.0);
     const double armsUp = ramp(u, 0.0, 0.15, 0, 1) - ramp(u, 0.82, 1.0, 0, 1);
     const double split = bump(u, 0.16, 0.82);
     p.roll = -360 * wheel;
@@ -452,7 +474,7 @@ struct Entry {
 
 constexpr std::array<Entry, 13> kEntries = {{
     {{"walk", "a relaxed walk forward, 1.1 s per two steps", 1.1}, &walk},
-    {{"run", "a run forward with a flight phase after each push-off", 0.72}, &run},
+    {{"run", "a run forward with a flight phase after each push-off", 0.8}, &run},
     {{"wave", "standing, waving the right hand above the shoulder", 2.0}, &wave},
     {{"jump", "crouch, swing the arms, jump 36 cm up and land", 2.0}, &jump},
     {{"dance", "side steps with the hips, arms overhead by turns, a bounce on each beat", 2.4},
@@ -461,7 +483,7 @@ constexpr std::array<Entry, 13> kEntries = {{
     {{"turnaround", "turn around to face away, look back, turn back to the front", 4.0},
      &turnaround},
     {{"circle_walk", "walk a full circle to the left in four strides", 4.4}, &circleWalk},
-    {{"cartwheel", "a side cartwheel to the figure's left over both hands", 2.4}, &cartwheel},
+    {{"cartwheel", "a side cartwheel to the figure's left over both hands", 2.8}, &cartwheel},
     {{"jumping_jacks", "jumping jacks: arms overhead and feet apart, and back", 1.0},
      &jumpingJacks},
     {{"skip", "skipping forward: a hop on each step, knees high", 1.2}, &skip},

@@ -217,14 +217,16 @@ Rig::Solved Rig::solve(const Pose& pose) const {
         const std::size_t fore = clavicle + 2;
         const std::size_t hand = clavicle + 3;
         R[clavicle] = chest * rz(side * a.shrug);
-        const glm::dvec3 dir = chest * (rz(side * a.abduct) * rx(-a.flex) * down);
-        R[upper] = swing(R[clavicle] * down, dir) * R[clavicle];
-        const glm::dvec3 toward = chest * glm::normalize(forward * (1 - a.bendUp) + up * a.bendUp +
-                                                         glm::dvec3(-side, 0, 0) * a.bendIn);
-        const glm::dvec3 foreDir = bendToward(dir, toward, chest * up, std::max(0.0, a.elbow));
-        R[fore] = swing(R[upper] * down, foreDir) * R[upper];
-        const glm::dvec3 handDir = bendToward(foreDir, toward, chest * up, a.wrist);
-        R[hand] = swing(R[fore] * down, handDir) * R[fore];
+        // The upper arm in the chest's frame: raised sideways, swung forward, and turned about
+        // its own axis (external rotation, 90 degrees at bendUp = 1), which turns the side it
+        // bends toward (the biceps, in front of a hanging arm) from the front to the outside.
+        R[upper] = chest * rz(side * a.abduct) * rx(-a.flex) * ry(side * 90 * a.bendUp);
+        // In the arm's own frame the elbow and the wrist bend toward the biceps and inward.
+        const glm::dvec3 biceps = glm::normalize(forward + glm::dvec3(-side, 0, 0) * a.bendIn);
+        const glm::dvec3 foreLocal = bendToward(down, biceps, forward, std::max(0.0, a.elbow));
+        R[fore] = R[upper] * swing(down, foreLocal);
+        const glm::dvec3 handLocal = bendToward(down, biceps, forward, a.wrist);
+        R[hand] = R[fore] * swing(down, handLocal);
         R[hand + 1] = R[hand];
     };
     arm(pose.leftArm, 1, kLShoulder);

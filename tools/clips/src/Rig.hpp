@@ -2,8 +2,8 @@
 
 // The authoring rig: a 23-joint human skeleton (Mixamo-style names), posed by a few angles per
 // body part, turned into BVH channel values. Metres, +Y up, facing +Z; the figure's left is +X.
-// Angles are in degrees. Elbows bend only toward the front, up or in, knees only backward:
-// the parametrization cannot bend a limb the wrong way.
+// Angles are in degrees. In each limb's own frame, elbows bend only toward the biceps (and in),
+// knees only backward: the parametrization cannot bend a limb the wrong way.
 
 #include <array>
 #include <span>
@@ -19,8 +19,9 @@ struct ArmPose {
     double flex = 0;      // upper arm swung forward (negative: backward)
     double abduct = 8;    // upper arm raised sideways, away from the body (180: straight up)
     double elbow = 12;    // elbow flexion, >= 0
-    double bendUp = 0;    // where the forearm bends toward: 0 forward ... 1 up
-    double bendIn = 0.3;  // ... plus this much toward the body's middle
+    double bendUp = 0;    // upper arm turned outward (0 .. 1 = 90 degrees): with the arm raised
+                          // sideways the forearm then bends up instead of forward
+    double bendIn = 0.3;  // the elbow's bend leans this much toward the body's middle
     double shrug = 0;     // clavicle raised
     double wrist = 5;     // hand flexed further in the forearm's bend direction
 };
