@@ -25,12 +25,18 @@ struct ArapFactors {
     std::vector<std::array<glm::dvec2, 3>> restEdges;     // #F, v1-v0, v2-v1, v0-v2
     // Step 1: u = step1 * q, column-major (2U) by (2H) = -G_uu^-1 G_uq (Igarashi 2005, 4.1).
     std::vector<double> step1;
-    // Step 2b: P H_uu P^T = L L^T with L = diag + strictly lower part in compressed columns.
-    std::vector<std::int32_t> perm;      // (P b)[perm[k]] = b[k]
-    std::vector<double> diag;            // #U
-    std::vector<std::int32_t> colStart;  // #U + 1
-    std::vector<std::int32_t> row;
-    std::vector<double> val;
+    // Step 2b: P H_uu P^T = L L^T. Step 2 works in the factor's order: unknown j is free vertex
+    // permVertex[j].
+    std::vector<std::int32_t> perm;                    // (P b)[perm[k]] = b[k], k a free slot
+    std::vector<std::uint32_t> permVertex;             // #U
+    std::vector<std::array<std::int32_t, 3>> triSlot;  // #F: permuted unknown, or -1 - handle
+    std::vector<double> invDiag;                       // #U: 1 / L_jj
+    // The strictly lower part of L twice: by columns (back substitution gathers along a column
+    // of L, a row of L^T) and by rows (forward substitution gathers along a row).
+    std::vector<std::int32_t> colStart, colRow;  // #U + 1, nnz
+    std::vector<double> colVal;
+    std::vector<std::int32_t> rowStart, rowCol;
+    std::vector<double> rowVal;
 };
 
 struct ArapScratch::Impl {
@@ -38,8 +44,7 @@ struct ArapScratch::Impl {
     std::vector<double> q;         // 2 * capH
     std::vector<double> u;         // 2 * capU
     std::vector<glm::dvec2> pos1;  // capV: the step-1 mesh
-    std::vector<glm::dvec2> b;     // capU: right-hand sides of step 2b
-    std::vector<glm::dvec2> y;     // capU: the same, permuted, then the solution
+    std::vector<glm::dvec2> y;     // capU: step 2b's right-hand side (permuted), then solution
 };
 
 ArapData::ArapData() = default;
@@ -79,7 +84,6 @@ void ArapScratch::reserveFor(const ArapData& data) {
     s.q.resize(2 * s.capH);
     s.u.resize(2 * s.capU);
     s.pos1.resize(s.capV);
-    s.b.resize(s.capU);
     s.y.resize(s.capU);
 }
 
@@ -320,25 +324,56 @@ Result<ArapData> precompute(std::span<const glm::dvec2> rest,
         }
         const auto& indices = llt.permutationP().indices();
         f->perm.assign(indices.data(), indices.data() + indices.size());
+        f->permVertex.assign(static_cast<std::size_t>(nU), 0);
+        for (std::size_t k = 0; k < f->perm.size(); ++k) {
+            f->permVertex[static_cast<std::size_t>(f->perm[k])] = f->freeVertex[k];
+        }
+        f->triSlot.resize(nF);
+        for (std::size_t t = 0; t < nF; ++t) {
+            for (std::size_t c = 0; c < 3; ++c) {
+                const std::int32_t sl = f->slot[triangles[t][c]];
+                f->triSlot[t][c] = sl >= 0 ? f->perm[static_cast<std::size_t>(sl)] : sl;
+            }
+        }
         const auto& L = llt.matrixL().nestedExpression();
-        f->diag.assign(static_cast<std::size_t>(nU), 0.0);
+        const auto nnz = static_cast<std::size_t>(L.nonZeros());
+        std::vector<double> diag(static_cast<std::size_t>(nU), 0.0);
         f->colStart.assign(static_cast<std::size_t>(nU) + 1, 0);
-        f->row.reserve(static_cast<std::size_t>(L.nonZeros()));
-        f->val.reserve(static_cast<std::size_t>(L.nonZeros()));
+        f->colRow.reserve(nnz);
+        f->colVal.reserve(nnz);
+        std::vector<std::int32_t> perRow(static_cast<std::size_t>(nU) + 1, 0);
         for (Eigen::Index j = 0; j < nU; ++j) {
             for (Eigen::SparseMatrix<double>::InnerIterator it(L, j); it; ++it) {
                 if (it.row() == j) {
-                    f->diag[static_cast<std::size_t>(j)] = it.value();
+                    diag[static_cast<std::size_t>(j)] = it.value();
                 } else if (it.row() > j) {
-                    f->row.push_back(static_cast<std::int32_t>(it.row()));
-                    f->val.push_back(it.value());
+                    f->colRow.push_back(static_cast<std::int32_t>(it.row()));
+                    f->colVal.push_back(it.value());
+                    ++perRow[static_cast<std::size_t>(it.row()) + 1];
                 }
             }
-            f->colStart[static_cast<std::size_t>(j) + 1] = static_cast<std::int32_t>(f->row.size());
+            f->colStart[static_cast<std::size_t>(j) + 1] =
+                static_cast<std::int32_t>(f->colRow.size());
         }
-        for (double d : f->diag) {
+        for (double d : diag) {
             if (!(d > 0)) {
                 return fail(Errc::InvalidArgument, "ARAP step 2 factor has a zero pivot");
+            }
+            f->invDiag.push_back(1.0 / d);
+        }
+        f->rowStart.assign(static_cast<std::size_t>(nU) + 1, 0);
+        for (std::size_t i = 0; i < static_cast<std::size_t>(nU); ++i) {
+            f->rowStart[i + 1] = f->rowStart[i] + perRow[i + 1];
+        }
+        f->rowCol.assign(f->colRow.size(), 0);
+        f->rowVal.assign(f->colRow.size(), 0.0);
+        std::vector<std::int32_t> fill(f->rowStart.begin(), f->rowStart.end() - 1);
+        for (std::size_t j = 0; j < static_cast<std::size_t>(nU); ++j) {
+            for (std::int32_t p = f->colStart[j]; p < f->colStart[j + 1]; ++p) {
+                const auto i = static_cast<std::size_t>(f->colRow[static_cast<std::size_t>(p)]);
+                const auto at = static_cast<std::size_t>(fill[i]++);
+                f->rowCol[at] = static_cast<std::int32_t>(j);
+                f->rowVal[at] = f->colVal[static_cast<std::size_t>(p)];
             }
         }
     }
@@ -392,70 +427,72 @@ Status solve(const ArapData& data, std::span<const glm::dvec2> targets, ArapScra
     }
 
     // Steps 2a + 2b: per triangle the Procrustes rotation of the rest triangle onto the step-1
-    // triangle; the fitted edges R (v_j - v_i) form the right-hand side.
-    glm::dvec2* b = s.b.data();
-    std::fill(b, b + nU, glm::dvec2(0.0));
+    // triangle; the fitted edges R (v_j - v_i) form the right-hand side, accumulated straight
+    // in the factor's order (y = P b).
+    glm::dvec2* y = s.y.data();
+    std::fill(y, y + nU, glm::dvec2(0.0));
     const std::size_t nF = f.triangles.size();
     for (std::size_t t = 0; t < nF; ++t) {
-        const auto& tri = f.triangles[t];
         double c = 1.0, sn = 0.0;
         if (upTo == ArapStep::Full) {
+            const auto& tri = f.triangles[t];
             const glm::dvec2 q0 = pos1[tri[0]], q1 = pos1[tri[1]], q2 = pos1[tri[2]];
-            const glm::dvec2 cq = (q0 + q1 + q2) / 3.0;
+            const glm::dvec2 cq = (q0 + q1 + q2) * (1.0 / 3.0);
             const auto& p = f.restCentered[t];
             const double num =
                 cross2(p[0], q0 - cq) + cross2(p[1], q1 - cq) + cross2(p[2], q2 - cq);
             const double den =
                 glm::dot(p[0], q0 - cq) + glm::dot(p[1], q1 - cq) + glm::dot(p[2], q2 - cq);
-            const double r = std::hypot(num, den);
-            if (r > 0) {
-                c = den / r;
-                sn = num / r;
+            const double r2 = num * num + den * den;
+            if (r2 > 0) {
+                const double inv = 1.0 / std::sqrt(r2);
+                c = den * inv;
+                sn = num * inv;
             }
         }
+        const auto& sl = f.triSlot[t];
         for (std::size_t e = 0; e < 3; ++e) {
             const glm::dvec2 re = f.restEdges[t][e];
             const glm::dvec2 d(c * re.x - sn * re.y, sn * re.x + c * re.y);
-            const std::int32_t si = f.slot[tri[e]];
-            const std::int32_t sj = f.slot[tri[(e + 1) % 3]];
+            const std::int32_t si = sl[e];
+            const std::int32_t sj = sl[(e + 1) % 3];
             if (sj >= 0) {
-                b[sj] += d;
+                y[sj] += d;
                 if (si < 0) {
-                    b[sj] += targets[static_cast<std::size_t>(-1 - si)];
+                    y[sj] += targets[static_cast<std::size_t>(-1 - si)];
                 }
             }
             if (si >= 0) {
-                b[si] -= d;
+                y[si] -= d;
                 if (sj < 0) {
-                    b[si] += targets[static_cast<std::size_t>(-1 - sj)];
+                    y[si] += targets[static_cast<std::size_t>(-1 - sj)];
                 }
             }
         }
     }
-    // P H P^T = L L^T: y = P b, L z = y, L^T w = z, x = P^T w.
-    glm::dvec2* y = s.y.data();
-    for (std::size_t k = 0; k < nU; ++k) {
-        y[f.perm[k]] = b[k];
+    // P H P^T = L L^T: L z = y (rows of L), L^T w = z (columns of L), x = P^T w.
+    const std::int32_t* rs = f.rowStart.data();
+    const std::int32_t* rc = f.rowCol.data();
+    const double* rv = f.rowVal.data();
+    for (std::size_t i = 0; i < nU; ++i) {
+        glm::dvec2 acc = y[i];
+        for (std::int32_t p = rs[i]; p < rs[i + 1]; ++p) {
+            acc -= rv[p] * y[rc[p]];
+        }
+        y[i] = acc * f.invDiag[i];
     }
     const std::int32_t* cs = f.colStart.data();
-    const std::int32_t* rw = f.row.data();
-    const double* vl = f.val.data();
-    for (std::size_t j = 0; j < nU; ++j) {
-        const glm::dvec2 yj = y[j] / f.diag[j];
-        y[j] = yj;
-        for (std::int32_t p = cs[j]; p < cs[j + 1]; ++p) {
-            y[rw[p]] -= vl[p] * yj;
-        }
-    }
+    const std::int32_t* cr = f.colRow.data();
+    const double* cv = f.colVal.data();
     for (std::size_t j = nU; j-- > 0;) {
         glm::dvec2 acc = y[j];
         for (std::int32_t p = cs[j]; p < cs[j + 1]; ++p) {
-            acc -= vl[p] * y[rw[p]];
+            acc -= cv[p] * y[cr[p]];
         }
-        y[j] = acc / f.diag[j];
+        y[j] = acc * f.invDiag[j];
     }
-    for (std::size_t k = 0; k < nU; ++k) {
-        out[f.freeVertex[k]] = y[f.perm[k]];
+    for (std::size_t j = 0; j < nU; ++j) {
+        out[f.permVertex[j]] = y[j];
     }
     for (std::size_t h = 0; h < nH; ++h) {
         out[f.handles[h]] = targets[h];

@@ -135,6 +135,7 @@ void BM_ArapSolveChar1(benchmark::State& state) {
 BENCHMARK(BM_ArapSolveChar1)
     ->Arg(static_cast<int>(deform::ArapStep::Full))
     ->Arg(static_cast<int>(deform::ArapStep::Similarity))
+    ->Arg(static_cast<int>(deform::ArapStep::Laplacian))
     ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

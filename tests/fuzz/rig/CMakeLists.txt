@@ -1,0 +1,3 @@
+puppet_fuzzer(rig_file_fuzz
+  SOURCES RigFileFuzz.cpp
+  DEPS puppet::rig)

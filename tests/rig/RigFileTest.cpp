@@ -1,0 +1,206 @@
+// The rig file (issue 5): the whole rig round-trips; truncated, damaged, hostile and
+// future-version files are refused with an error, never a crash.
+
+#include <cstring>
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include <puppet/base/BinaryIO.hpp>
+#include <puppet/rig/Build.hpp>
+#include <puppet/rig/RigFile.hpp>
+
+#include "SyntheticFigure.hpp"
+
+namespace puppet::rig {
+namespace {
+
+const Rig& synthetic() {
+    static const Rig rig = [] {
+        auto r = build(testing::figure());
+        EXPECT_TRUE(r) << r.error().message;
+        return r ? std::move(*r) : Rig{};
+    }();
+    return rig;
+}
+
+const std::vector<std::uint8_t>& syntheticFile() {
+    static const std::vector<std::uint8_t> bytes = [] {
+        auto b = encode(synthetic());
+        EXPECT_TRUE(b);
+        return b ? *b : std::vector<std::uint8_t>{};
+    }();
+    return bytes;
+}
+
+void expectSameView(const View& a, const View& b) {
+    EXPECT_EQ(a.side, b.side);
+    EXPECT_EQ(a.rootPx, b.rootPx);
+    EXPECT_EQ(a.joints, b.joints);
+    EXPECT_EQ(a.limbs, b.limbs);
+    ASSERT_EQ(a.variants.size(), b.variants.size());
+    for (std::size_t k = 0; k < a.variants.size(); ++k) {
+        const auto &x = a.variants[k], &y = b.variants[k];
+        EXPECT_EQ(x.feet, y.feet);
+        EXPECT_EQ(x.textureFront, y.textureFront);
+        EXPECT_EQ(x.textureBack, y.textureBack);
+        EXPECT_EQ(x.mesh.rest, y.mesh.rest);
+        EXPECT_EQ(x.mesh.uv, y.mesh.uv);
+        EXPECT_EQ(x.mesh.triangles, y.mesh.triangles);
+        EXPECT_EQ(x.mesh.handle, y.mesh.handle);
+        EXPECT_EQ(x.mesh.triBone, y.mesh.triBone);
+        EXPECT_EQ(x.mesh.triBoneDist, y.mesh.triBoneDist);
+        EXPECT_EQ(x.mesh.triSeg, y.mesh.triSeg);
+        EXPECT_EQ(x.handleVertices, y.handleVertices);
+        EXPECT_EQ(x.handleJoint, y.handleJoint);
+        EXPECT_TRUE(y.arap.valid());
+        EXPECT_EQ(y.arap.vertexCount(), y.mesh.rest.size());
+    }
+    ASSERT_EQ(a.parts.size(), b.parts.size());
+    for (std::size_t i = 0; i < a.parts.size(); ++i) {
+        const auto &p = a.parts[i], &q = b.parts[i];
+        EXPECT_EQ(p.partId, q.partId);
+        EXPECT_EQ(p.parentLayer, q.parentLayer);
+        EXPECT_EQ(p.maskedAncestor, q.maskedAncestor);
+        EXPECT_EQ(p.enclosingSegment, q.enclosingSegment);
+        EXPECT_EQ(p.texture, q.texture);
+        EXPECT_EQ(p.box, q.box);
+        EXPECT_EQ(p.anchor, q.anchor);
+        EXPECT_EQ(p.effDir, q.effDir);
+        EXPECT_EQ(p.mirrored, q.mirrored);
+        EXPECT_EQ(p.translate, q.translate);
+        EXPECT_EQ(p.enclosed, q.enclosed);
+        EXPECT_EQ(p.hideOnBack, q.hideOnBack);
+        EXPECT_EQ(p.drawn, q.drawn);
+        EXPECT_EQ(p.depth, q.depth);
+        EXPECT_EQ(p.keyLeft, q.keyLeft);
+        EXPECT_EQ(p.keyRight, q.keyRight);
+        EXPECT_EQ(p.attachSegment, q.attachSegment);
+    }
+}
+
+TEST(RigFile, TheWholeRigRoundTrips) {
+    const Rig& rig = synthetic();
+    auto loaded = decode(syntheticFile());
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    EXPECT_EQ(loaded->name, rig.name);
+    EXPECT_EQ(loaded->imageSize, rig.imageSize);
+    EXPECT_EQ(loaded->rootPx, rig.rootPx);
+    EXPECT_EQ(loaded->heightPx, rig.heightPx);
+    EXPECT_EQ(loaded->legLengthPx, rig.legLengthPx);
+    EXPECT_EQ(loaded->background, rig.background);
+    EXPECT_EQ(loaded->viewsShared, rig.viewsShared);
+    ASSERT_EQ(loaded->textures.size(), rig.textures.size());
+    for (std::size_t t = 0; t < rig.textures.size(); ++t) {
+        EXPECT_EQ(loaded->textures[t].origin, rig.textures[t].origin);
+        ASSERT_EQ(loaded->textures[t].rgba.size(), rig.textures[t].rgba.size());
+        EXPECT_EQ(cv::norm(loaded->textures[t].rgba, rig.textures[t].rgba, cv::NORM_INF), 0);
+    }
+    for (std::size_t v = 0; v < 2; ++v) {
+        expectSameView(rig.views[v], loaded->views[v]);
+    }
+    // The recomputed factorization deforms exactly as the built one.
+    const auto& a = rig.views[1].variants[1];
+    const auto& b = loaded->views[1].variants[1];
+    std::vector<glm::dvec2> targets;
+    for (auto h : a.handleVertices) {
+        targets.push_back(a.mesh.rest[h] * 1.1 + glm::dvec2(3, -2));
+    }
+    deform::ArapScratch s;
+    s.reserveFor(a.arap);
+    std::vector<glm::dvec2> outA(a.mesh.rest.size()), outB(outA.size());
+    ASSERT_TRUE(deform::solve(a.arap, targets, s, outA));
+    ASSERT_TRUE(deform::solve(b.arap, targets, s, outB));
+    EXPECT_EQ(outA, outB);
+}
+
+TEST(RigFile, SharedViewsStayShared) {
+    testing::Options o;
+    o.headCue = false;
+    o.parts = false;
+    auto rig = build(testing::figure(o));
+    ASSERT_TRUE(rig);
+    auto bytes = encode(*rig);
+    ASSERT_TRUE(bytes);
+    auto loaded = decode(*bytes);
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    EXPECT_TRUE(loaded->viewsShared);
+    EXPECT_EQ(loaded->views[1].side, Dir::Right);
+    EXPECT_EQ(&loaded->views[0].variants[0].arap.factors(),
+              &loaded->views[1].variants[0].arap.factors());
+    expectSameView(rig->views[0], loaded->views[0]);
+}
+
+TEST(RigFile, SavesAndLoadsFilesAndNamesMissingOnes) {
+    const auto dir = std::filesystem::temp_directory_path() / "puppet-rig-file-test";
+    std::filesystem::create_directories(dir);
+    ASSERT_TRUE(save(synthetic(), dir / "a.rig"));
+    auto loaded = load(dir / "a.rig");
+    ASSERT_TRUE(loaded) << loaded.error().message;
+    EXPECT_EQ(loaded->views[0].variants.size(), 2u);
+    auto missing = load(dir / "missing.rig");
+    ASSERT_FALSE(missing);
+    EXPECT_EQ(missing.error().code, Errc::NotFound);
+    std::filesystem::remove_all(dir);
+}
+
+TEST(RigFile, EveryTruncationIsRefused) {
+    const auto& file = syntheticFile();
+    ASSERT_GT(file.size(), 1000u);
+    for (std::size_t n = 0; n < file.size(); n += (n < 600 ? 1 : 997)) {
+        auto r = decode(std::span(file).first(n));
+        EXPECT_FALSE(r) << "a file cut to " << n << " bytes was accepted";
+    }
+}
+
+TEST(RigFile, DamageFutureVersionsAndOtherFilesAreRefusedClearly) {
+    auto file = syntheticFile();
+    auto flipped = file;
+    flipped[file.size() / 2] ^= 0x10;
+    auto r = decode(flipped);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, Errc::Corrupt);
+    EXPECT_NE(r.error().message.find("checksum"), std::string::npos);
+    // A future version, correctly sealed.
+    const std::span<const std::uint8_t> payload(file.data() + bin::kHeaderSize,
+                                                file.size() - bin::kHeaderSize);
+    auto future = decode(bin::seal(kRigMagic, kRigFileVersion + 1, payload));
+    ASSERT_FALSE(future);
+    EXPECT_EQ(future.error().code, Errc::Unsupported);
+    auto other = decode(bin::seal("PUPCLIP", 1, payload));
+    ASSERT_FALSE(other);
+    EXPECT_EQ(other.error().code, Errc::ParseError);
+}
+
+TEST(RigFile, DamagedPayloadsWithValidChecksumsNeverCrashTheLoader) {
+    const auto& file = syntheticFile();
+    const std::vector<std::uint8_t> payload(file.begin() + bin::kHeaderSize, file.end());
+    std::mt19937 rng(11);
+    int refused = 0;
+    // The first bytes are counts, sizes and indices: damage them, then anywhere.
+    for (int k = 0; k < 160; ++k) {
+        auto p = payload;
+        const std::size_t at =
+            k < 100 ? static_cast<std::size_t>(k)
+                    : std::uniform_int_distribution<std::size_t>(0, p.size() - 1)(rng);
+        p[at] = static_cast<std::uint8_t>(std::uniform_int_distribution<int>(0, 255)(rng));
+        auto r = decode(bin::seal(kRigMagic, kRigFileVersion, p));
+        refused += !r;
+        if (!r) {
+            EXPECT_FALSE(r.error().message.empty());
+        }
+    }
+    EXPECT_GT(refused, 40);
+    // A hostile count: 2^60 textures.
+    auto p = payload;
+    const std::size_t countAt = 8 + synthetic().name.size() + 4 + 4 + 8 * 4 + 4 + 1;
+    const std::uint64_t huge = 1ull << 60;
+    std::memcpy(p.data() + countAt, &huge, sizeof(huge));
+    auto r = decode(bin::seal(kRigMagic, kRigFileVersion, p));
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("textures"), std::string::npos) << r.error().message;
+}
+
+}  // namespace
+}  // namespace puppet::rig
