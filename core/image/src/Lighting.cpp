@@ -53,8 +53,10 @@ PaperLight estimatePaperLight(const cv::Mat3b& page, const cv::Mat1b& paper) {
         cv::resize(paper, sp, small, 0, 0, cv::INTER_AREA);
         cv::threshold(sp, sp, 250, 255, cv::THRESH_BINARY);
     }
-    // Ink is averaged into dark cells at this size; a local maximum filter (7 cells) removes
-    // strokes, the paper candidates are cells close to it, bright overall and colourless.
+    // Ink is averaged into dark cells at this size; the paper candidates are colourless cells
+    // close to the local maximum over 15 cells (a sixth of the page: strokes and small filled
+    // areas fall below it, a shadow or a light gradient hardly changes over it), and not dark
+    // overall.
     cv::Mat3b lab;
     cv::cvtColor(s, lab, cv::COLOR_BGR2Lab);
     cv::Mat1b luma(small);
@@ -70,12 +72,12 @@ PaperLight estimatePaperLight(const cv::Mat3b& page, const cv::Mat1b& paper) {
     const double p95 = percentile(luma, sp, 0.95);
     out.paperLuma = p95;
     cv::Mat1b localMax;
-    cv::dilate(luma, localMax, cv::getStructuringElement(cv::MORPH_RECT, {7, 7}));
+    cv::dilate(luma, localMax, cv::getStructuringElement(cv::MORPH_RECT, {15, 15}));
     cv::Mat1f w(small, 0.f);
     for (int y = 0; y < s.rows; ++y) {
         for (int x = 0; x < s.cols; ++x) {
             const bool cand = (sp.empty() || sp(y, x)) && colourless(y, x) &&
-                              luma(y, x) >= 0.55 * p95 && luma(y, x) >= 0.9 * localMax(y, x);
+                              luma(y, x) >= 0.25 * p95 && luma(y, x) >= 0.85 * localMax(y, x);
             w(y, x) = cand ? 1.f : 0.f;
         }
     }

@@ -196,19 +196,21 @@ std::optional<std::array<cv::Point2d, 4>> edgeQuad(const cv::Mat3b& lab, cv::Siz
         if (area <= bestArea) {
             continue;
         }
+        // Rings 2%..5% of the frame inside and outside the outline, from distance transforms
+        // (linear time, unlike wide morphology).
         cv::Mat1b m(frame, std::uint8_t{0});
         cv::fillConvexPoly(m, poly, 255);
-        const int d1 = std::max(2, side / 50), d2 = std::max(4, side / 20);
-        const auto k = [](int d) {
-            return cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * d + 1, 2 * d + 1});
-        };
-        cv::Mat1b in1, in2, out1, out2;
-        cv::erode(m, in1, k(d1));
-        cv::erode(m, in2, k(d2));
-        cv::dilate(m, out1, k(d1));
-        cv::dilate(m, out2, k(d2));
-        const cv::Scalar a = meanWhere(lab, eval(in1 & ~in2));
-        const cv::Scalar b = meanWhere(lab, eval(out2 & ~out1));
+        cv::Mat1b notM;
+        cv::bitwise_not(m, notM);
+        cv::Mat1f dIn, dOut;
+        cv::distanceTransform(m, dIn, cv::DIST_L2, 3);
+        cv::distanceTransform(notM, dOut, cv::DIST_L2, 3);
+        const float d1 = static_cast<float>(std::max(2, side / 50));
+        const float d2 = static_cast<float>(std::max(4, side / 20));
+        const cv::Mat1b ringIn = eval((dIn >= d1) & (dIn <= d2));
+        const cv::Mat1b ringOut = eval((dOut >= d1) & (dOut <= d2));
+        const cv::Scalar a = meanWhere(lab, ringIn);
+        const cv::Scalar b = meanWhere(lab, ringOut);
         const double dl = std::abs(a[0] - b[0]);
         const double dc = std::hypot(a[1] - b[1], a[2] - b[2]);
         if (b[0] < -999 || (dl < 8.0 && dc < 8.0)) {
@@ -305,7 +307,8 @@ Result<Page> findPage(const cv::Mat3b& image, const PageOptions& options) {
             c[x] = cv::saturate_cast<std::uint8_t>(std::sqrt(a * a + b * b));
         }
     }
-    // Bright against the brightest paper (a shadow may halve it) and colourless.
+    // Bright against the brightest paper (a shadow and uneven light may take 60% away) and
+    // colourless (white balance makes paper grey; tables, hands and skin have colour).
     int hist[256] = {};
     for (int y = 0; y < lab.rows; ++y) {
         for (int x = 0; x < lab.cols; ++x) {
@@ -323,7 +326,7 @@ Result<Page> findPage(const cv::Mat3b& image, const PageOptions& options) {
     cv::Mat1b bright(small.size());
     for (int y = 0; y < lab.rows; ++y) {
         for (int x = 0; x < lab.cols; ++x) {
-            bright(y, x) = lab(y, x)[0] >= 0.5 * p95 && chroma(y, x) < 25 ? 255 : 0;
+            bright(y, x) = lab(y, x)[0] >= 0.4 * p95 && chroma(y, x) < 20 ? 255 : 0;
         }
     }
     if (p95 < 40) {
@@ -365,8 +368,8 @@ Result<Page> findPage(const cv::Mat3b& image, const PageOptions& options) {
                     "of the frame)");
     }
     {
-        // Paper is colourless: a median chroma above 30 (Lab units) is a coloured surface or
-        // noise, not a sheet of paper.
+        // Paper is colourless: a median chroma above 20 (8-bit Lab units) is a coloured surface
+        // or noise, not a sheet of paper.
         std::vector<std::uint8_t> c;
         c.reserve(static_cast<std::size_t>(cv::countNonZero(comp)));
         for (int y = 0; y < comp.rows; ++y) {
@@ -377,7 +380,7 @@ Result<Page> findPage(const cv::Mat3b& image, const PageOptions& options) {
             }
         }
         std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(c.size() / 2), c.end());
-        if (c[c.size() / 2] > 30) {
+        if (c[c.size() / 2] > 20) {
             return fail(Errc::BadImage,
                         "no page: the brightest region is too colourful to be a sheet of paper "
                         "(noise, a coloured surface or a photo without paper)");

@@ -80,7 +80,9 @@ Result<cv::Mat3b> readImage(const std::filesystem::path& path) {
         return fail(Errc::BadImage, path.string() + ": cannot decode: " + e.what());
     }
     if (img.empty()) {
-        return fail(Errc::BadImage, path.string() + ": not an image this program can decode");
+        return fail(
+            Errc::BadImage,
+            path.string() + ": cannot decode it as an image (not a photo or a damaged file)");
     }
     if (img.cols > kMaxInputSide || img.rows > kMaxInputSide) {
         return fail(Errc::TooLarge, path.string() + ": " + std::to_string(img.cols) + "x" +

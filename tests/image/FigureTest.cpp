@@ -1,0 +1,174 @@
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <puppet/image/Figure.hpp>
+#include <puppet/image/MaskOps.hpp>
+#include <puppet/image/Quality.hpp>
+
+#include "Synthetic.hpp"
+
+namespace puppet::image {
+namespace {
+
+using testing::blankPage;
+using testing::drawFigure;
+using testing::FigureSpec;
+using testing::ip;
+
+cv::Mat3b pageWith(const FigureSpec& f, testing::FigureTruth* truth = nullptr) {
+    cv::Mat3b page = blankPage({800, 1000});
+    const auto t = drawFigure(page, f);
+    if (truth) {
+        *truth = t;
+    }
+    return page;
+}
+
+FigureSpec standard() {
+    FigureSpec f;
+    f.top = {400, 120};
+    f.height = 760;
+    return f;
+}
+
+TEST(Figure, OutlineFigureIsFilled) {
+    testing::FigureTruth t;
+    const cv::Mat3b page = pageWith(standard(), &t);
+    const auto fig = segmentFigure(page);
+    ASSERT_TRUE(fig) << fig.error().message;
+    EXPECT_GT(iou(fig->mask, t.mask), 0.85);
+    EXPECT_EQ(
+        fig->mask(ip(t.joints[static_cast<std::size_t>(index(Joint::Torso))]) + cv::Point(0, 60)),
+        255)
+        << "the inside of the body is part of the figure";
+}
+
+TEST(Figure, PencilCrayonMarkerAndColouredIn) {
+    struct Style {
+        const char* name;
+        cv::Scalar ink;
+        int stroke;
+        bool filled;
+    };
+    for (const Style& s :
+         {Style{"pencil", {150, 150, 150}, 2, false}, Style{"marker", {160, 40, 20}, 8, false},
+          Style{"crayon", {40, 120, 230}, 4, false}, Style{"coloured-in", {30, 30, 30}, 4, true}}) {
+        FigureSpec f = standard();
+        f.ink = s.ink;
+        f.stroke = s.stroke;
+        f.filled = s.filled;
+        testing::FigureTruth t;
+        cv::Mat3b page = pageWith(f, &t);
+        if (std::string(s.name) == "crayon") {
+            // Crayon: the stroke is broken up by the paper's grain.
+            std::mt19937 rng(3);
+            std::bernoulli_distribution skip(0.3);
+            for (int y = 0; y < page.rows; ++y) {
+                for (int x = 0; x < page.cols; ++x) {
+                    if (t.mask(y, x) && skip(rng)) {
+                        page(y, x) = cv::Vec3b(236, 240, 242);
+                    }
+                }
+            }
+        }
+        const auto fig = segmentFigure(page);
+        ASSERT_TRUE(fig) << s.name << ": " << fig.error().message;
+        EXPECT_GT(iou(fig->mask, t.mask), 0.85) << s.name;
+    }
+}
+
+TEST(Figure, SmallGapsInTheOutlineStillFill) {
+    testing::FigureTruth t;
+    cv::Mat3b page = pageWith(standard(), &t);
+    // Break the body's outline on its left side (4 px).
+    const cv::Point2d torso = t.joints[static_cast<std::size_t>(index(Joint::Torso))];
+    cv::rectangle(page,
+                  cv::Rect(static_cast<int>(torso.x) - 110, static_cast<int>(torso.y) + 130, 30, 4),
+                  cv::Scalar(236, 240, 242), cv::FILLED);
+    const auto fig = segmentFigure(page);
+    ASSERT_TRUE(fig) << fig.error().message;
+    EXPECT_EQ(fig->mask(static_cast<int>(torso.y) + 140, static_cast<int>(torso.x)), 255);
+    EXPECT_GT(iou(fig->mask, t.mask), 0.85);
+}
+
+TEST(Figure, TheFigureIsChosenAmongOtherMarks) {
+    testing::FigureTruth t;
+    FigureSpec f = standard();
+    f.top = {430, 140};
+    f.height = 700;
+    cv::Mat3b page = pageWith(f, &t);
+    // A sun in the corner, dots, a ruled line across the page, a mark cut by the page's edge.
+    cv::circle(page, {90, 90}, 40, cv::Scalar(30, 160, 230), 4);
+    for (int i = 0; i < 8; ++i) {
+        cv::circle(page, {60 + 80 * i, 960}, 5, cv::Scalar(40, 40, 40), cv::FILLED);
+    }
+    cv::line(page, {0, 40}, {799, 40}, cv::Scalar(180, 120, 90), 2);
+    cv::rectangle(page, cv::Rect(760, 400, 60, 120), cv::Scalar(40, 40, 40), 5);
+    const auto fig = segmentFigure(page);
+    ASSERT_TRUE(fig) << fig.error().message;
+    EXPECT_GT(iou(fig->mask, t.mask), 0.85);
+    EXPECT_GE(fig->marks, 3);
+    EXPECT_EQ(fig->mask(90, 90 + 40), 0) << "the sun is not the figure";
+}
+
+TEST(Figure, BlankPageIsRefused) {
+    cv::Mat3b page = blankPage({800, 1000});
+    std::mt19937 rng(1);
+    std::uniform_int_distribution<int> d(0, 7);
+    for (int y = 0; y < page.rows; ++y) {
+        for (int x = 0; x < page.cols; ++x) {
+            page(y, x) = cv::Vec3b(static_cast<std::uint8_t>(235 + d(rng)),
+                                   static_cast<std::uint8_t>(235 + d(rng)),
+                                   static_cast<std::uint8_t>(235 + d(rng)));
+        }
+    }
+    const auto fig = segmentFigure(page);
+    ASSERT_FALSE(fig);
+    EXPECT_EQ(fig.error().code, Errc::NoFigure);
+    EXPECT_NE(fig.error().message.find("blank"), std::string::npos) << fig.error().message;
+}
+
+TEST(Figure, NoiseIsRefused) {
+    cv::Mat3b page(900, 1200);
+    cv::randu(page, cv::Scalar::all(0), cv::Scalar::all(256));
+    const auto fig = segmentFigure(page);
+    ASSERT_FALSE(fig);
+    EXPECT_EQ(fig.error().code, Errc::NoFigure);
+    EXPECT_NE(fig.error().message.find("noise"), std::string::npos) << fig.error().message;
+}
+
+TEST(Figure, ScribbleIsRefused) {
+    for (unsigned seed : {1u, 2u, 3u}) {
+        const auto fig = segmentFigure(testing::scribble({800, 1000}, seed));
+        ASSERT_FALSE(fig) << "seed " << seed << ": " << fig->loops << " loops";
+        EXPECT_EQ(fig.error().code, Errc::NoFigure);
+        EXPECT_NE(fig.error().message.find("scribble"), std::string::npos) << fig.error().message;
+    }
+}
+
+TEST(Figure, TinyMarksAreRefused) {
+    cv::Mat3b page = blankPage({800, 1000});
+    cv::circle(page, {400, 500}, 20, cv::Scalar(40, 40, 40), 3);
+    const auto fig = segmentFigure(page);
+    ASSERT_FALSE(fig);
+    EXPECT_NE(fig.error().message.find("too small"), std::string::npos) << fig.error().message;
+}
+
+TEST(Quality, BlurIsMeasured) {
+    const cv::Mat3b page = pageWith(standard());
+    const auto fig = segmentFigure(page);
+    ASSERT_TRUE(fig);
+    const Sharpness sharp = measureSharpness(page, fig->ink);
+    cv::Mat3b blurred;
+    cv::GaussianBlur(page, blurred, {0, 0}, 6.0);
+    const auto fb = segmentFigure(blurred);
+    ASSERT_TRUE(fb) << fb.error().message;
+    const Sharpness soft = measureSharpness(blurred, fb->ink);
+    EXPECT_LT(sharp.edgeWidthPx, kSoftEdgeWidth);
+    EXPECT_GT(soft.edgeWidthPx, kBlurredEdgeWidth);
+}
+
+}  // namespace
+}  // namespace puppet::image

@@ -1,0 +1,217 @@
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <puppet/image/Lighting.hpp>
+#include <puppet/image/MaskOps.hpp>
+#include <puppet/image/Page.hpp>
+#include <puppet/image/Template.hpp>
+
+#include "Synthetic.hpp"
+
+namespace puppet::image {
+namespace {
+
+using testing::blankPage;
+using testing::drawFigure;
+using testing::FigureSpec;
+using testing::PhotoSpec;
+using testing::renderPhoto;
+
+struct PhotoCase {
+    const char* name;
+    PhotoSpec spec;
+};
+void PrintTo(const PhotoCase& c, std::ostream* os) {
+    *os << c.name;
+}
+
+PhotoSpec rotated(double deg, bool hand, bool shadow) {
+    PhotoSpec s;
+    const cv::Point2f c(800, 600);
+    const double a = deg * CV_PI / 180.0;
+    // A 600 x 820 sheet, a little keystoned (the top is narrower: perspective).
+    const std::array<cv::Point2f, 4> local = {cv::Point2f(-270, -410), cv::Point2f(270, -410),
+                                              cv::Point2f(300, 410), cv::Point2f(-300, 410)};
+    for (std::size_t i = 0; i < 4; ++i) {
+        const auto& p = local[i];
+        s.corners[i] = c + cv::Point2f(static_cast<float>(p.x * std::cos(a) - p.y * std::sin(a)),
+                                       static_cast<float>(p.x * std::sin(a) + p.y * std::cos(a)));
+    }
+    s.hand = hand;
+    s.shadow = shadow;
+    return s;
+}
+
+class PageOnTable : public ::testing::TestWithParam<PhotoCase> {};
+
+TEST_P(PageOnTable, IsFoundAndRectified) {
+    cv::Mat3b page = blankPage({1200, 1640});
+    FigureSpec f;
+    f.top = {600, 300};
+    f.height = 1000;
+    drawFigure(page, f);
+    const PhotoSpec& spec = GetParam().spec;
+    const cv::Mat3b photo = renderPhoto(page, spec);
+    const auto found = findPage(photo);
+    ASSERT_TRUE(found) << found.error().message;
+    ASSERT_EQ(found->kind, PageKind::Outline);
+    EXPECT_FALSE(found->cutOff);
+    // The corners in the photo's order TL, TR, BR, BL whatever the rotation: compare as a set.
+    double worst = 0;
+    for (const auto& t : spec.corners) {
+        double best = 1e9;
+        for (const auto& c : found->corners) {
+            best = std::min(best, std::hypot(c.x - t.x, c.y - t.y));
+        }
+        worst = std::max(worst, best);
+    }
+    EXPECT_LT(worst, 12.0) << "corners within 12 px (1% of the photo)";
+    // The sheet's proportions survive the rectification (600 x 820 in the photo, about).
+    const double aspect = static_cast<double>(std::min(found->size.width, found->size.height)) /
+                          std::max(found->size.width, found->size.height);
+    EXPECT_NEAR(aspect, 1200.0 / 1640.0, 0.04);
+    const cv::Mat3b rect = rectify(photo, *found, 0.5);
+    EXPECT_EQ(rect.cols, static_cast<int>(std::lround(found->size.width * 0.5)));
+    // No wood left in the rectified page: its border is paper-coloured (less chroma than wood).
+    cv::Mat3b lab;
+    cv::cvtColor(rect, lab, cv::COLOR_BGR2Lab);
+    const cv::Scalar edge = cv::mean(lab(cv::Rect(rect.cols / 2, 5, 10, 10)));
+    EXPECT_LT(std::hypot(edge[1] - 128, edge[2] - 128), 15.0);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Page, PageOnTable,
+    ::testing::Values(PhotoCase{"Keystoned", rotated(0, false, true)},
+                      PhotoCase{"Rotated30", rotated(30, false, true)},
+                      PhotoCase{"Rotated90", rotated(90, false, false)},
+                      PhotoCase{"UpsideDownWithHand", rotated(180, true, true)},
+                      PhotoCase{"RotatedBackWithHand", rotated(-20, true, true)}),
+    [](const auto& i) { return std::string(i.param.name); });
+
+TEST(Page, APageThatFillsTheFrameIsUsedAsItIs) {
+    cv::Mat3b page = blankPage({800, 1000});
+    drawFigure(page, FigureSpec{{400, 150}, 700});
+    const auto found = findPage(page);
+    ASSERT_TRUE(found) << found.error().message;
+    EXPECT_EQ(found->kind, PageKind::Cropped);
+    EXPECT_EQ(found->size, page.size());
+    EXPECT_EQ(cv::countNonZero(found->paper), static_cast<int>(found->paper.total()));
+}
+
+TEST(Page, APageRunningOutOfTheFrameIsReportedCutOff) {
+    cv::Mat3b page = blankPage({1200, 1640});
+    drawFigure(page, FigureSpec{{600, 300}, 1000});
+    PhotoSpec s;
+    s.corners = {cv::Point2f(300, -200), cv::Point2f(1300, -150), cv::Point2f(1350, 1050),
+                 cv::Point2f(250, 1000)};
+    const auto found = findPage(renderPhoto(page, s));
+    ASSERT_TRUE(found) << found.error().message;
+    EXPECT_TRUE(found->cutOff);
+    EXPECT_EQ(found->kind, PageKind::Cropped);
+}
+
+TEST(Page, NoPaperIsNoPage) {
+    cv::Mat3b wood = renderPhoto(blankPage({10, 10}), [] {
+        PhotoSpec s;
+        s.corners = {cv::Point2f(-50, -50), cv::Point2f(-40, -50), cv::Point2f(-40, -40),
+                     cv::Point2f(-50, -40)};
+        return s;
+    }());
+    const auto found = findPage(wood);
+    ASSERT_FALSE(found);
+    EXPECT_EQ(found.error().code, Errc::BadImage);
+    EXPECT_NE(found.error().message.find("no page"), std::string::npos) << found.error().message;
+}
+
+TEST(Page, TooDarkIsSaid) {
+    cv::Mat3b page = blankPage({800, 600}, {18, 18, 18});
+    const auto found = findPage(page);
+    ASSERT_FALSE(found);
+    EXPECT_NE(found.error().message.find("too dark"), std::string::npos) << found.error().message;
+}
+
+TEST(Page, PaperOnAWhiteSurroundIsFoundByItsEdges) {
+    cv::Mat3b photo(1200, 1600, cv::Vec3b(255, 255, 255));
+    cv::Mat3b page = blankPage({700, 500}, {215, 228, 232});
+    drawFigure(page, FigureSpec{{250, 80}, 380});
+    page.copyTo(photo(cv::Rect(450, 250, 700, 500)));
+    const auto found = findPage(photo);
+    ASSERT_TRUE(found) << found.error().message;
+    EXPECT_EQ(found->kind, PageKind::Outline);
+    EXPECT_NEAR(found->corners[0].x, 450, 6);
+    EXPECT_NEAR(found->corners[0].y, 250, 6);
+    EXPECT_NEAR(found->corners[2].x, 1150, 6);
+    EXPECT_NEAR(found->corners[2].y, 750, 6);
+}
+
+TEST(Page, TemplateMarkersGiveExactRegistration) {
+    if (!haveTemplateSupport()) {
+        GTEST_SKIP() << "built without OpenCV aruco";
+    }
+    const TemplateLayout layout;
+    cv::Mat1b sheet = renderTemplate(layout, 100.0);  // 827 x 1169 px
+    ASSERT_FALSE(sheet.empty());
+    cv::Mat3b page;
+    cv::cvtColor(sheet, page, cv::COLOR_GRAY2BGR);
+    drawFigure(page, FigureSpec{{413, 250}, 700});
+    PhotoSpec s;
+    s.corners = {cv::Point2f(450, 100), cv::Point2f(1200, 160), cv::Point2f(1260, 1150),
+                 cv::Point2f(380, 1120)};
+    s.size = {1600, 1250};
+    s.shadow = false;
+    cv::Matx33d truth;
+    const cv::Mat3b photo = renderPhoto(page, s, &truth);
+    const auto found = findPage(photo);
+    ASSERT_TRUE(found) << found.error().message;
+    ASSERT_EQ(found->kind, PageKind::Template);
+    // The sheet's corners (mm -> photo px) agree with the truth within a pixel.
+    const double pxPerMm = sheet.cols / layout.pageWidthMm;
+    const double kPage = found->size.width / layout.pageWidthMm;
+    for (const cv::Point2d mm :
+         {cv::Point2d(0, 0), cv::Point2d(210, 0), cv::Point2d(210, 297), cv::Point2d(105, 150)}) {
+        const cv::Vec3d a = truth * cv::Vec3d(mm.x * pxPerMm, mm.y * pxPerMm, 1.0);
+        const cv::Vec3d b = found->pageToImage * cv::Vec3d(mm.x * kPage, mm.y * kPage, 1.0);
+        EXPECT_LT(std::hypot(a[0] / a[2] - b[0] / b[2], a[1] / a[2] - b[1] / b[2]), 2.0)
+            << "at " << mm;
+    }
+    // The markers are not paper (they would read as ink).
+    cv::Mat1b paper;
+    cv::resize(found->paper, paper, found->size, 0, 0, cv::INTER_NEAREST);
+    const auto c = layout.markerCornersMm(0);
+    EXPECT_EQ(
+        paper(static_cast<int>((c[0].y + 10) * kPage), static_cast<int>((c[0].x + 10) * kPage)), 0);
+    EXPECT_EQ(paper(paper.rows / 2, paper.cols / 2), 255);
+}
+
+TEST(Lighting, UnevenLightAndShadowsBecomeWhitePaper) {
+    cv::Mat3b page = blankPage({900, 1200});
+    drawFigure(page, FigureSpec{{450, 200}, 800});
+    PhotoSpec s;
+    s.corners = {cv::Point2f(0, 0), cv::Point2f(900, 0), cv::Point2f(900, 1200),
+                 cv::Point2f(0, 1200)};
+    s.size = {900, 1200};
+    s.lightGradient = 0.5;
+    const cv::Mat3b lit = renderPhoto(page, s);
+    const cv::Mat3b norm = normalizeLighting(lit);
+    cv::Mat1b g0, g1;
+    cv::cvtColor(lit, g0, cv::COLOR_BGR2GRAY);
+    cv::cvtColor(norm, g1, cv::COLOR_BGR2GRAY);
+    // Paper samples in the four corners: spread out before, all near white after.
+    std::vector<double> before, after;
+    for (const cv::Point p : {cv::Point(40, 40), cv::Point(860, 40), cv::Point(40, 1160),
+                              cv::Point(860, 1160), cv::Point(700, 950)}) {
+        before.push_back(cv::mean(g0(cv::Rect(p.x - 10, p.y - 10, 20, 20)))[0]);
+        after.push_back(cv::mean(g1(cv::Rect(p.x - 10, p.y - 10, 20, 20)))[0]);
+    }
+    const auto spread = [](const std::vector<double>& v) {
+        return *std::max_element(v.begin(), v.end()) - *std::min_element(v.begin(), v.end());
+    };
+    EXPECT_GT(spread(before), 60.0);
+    EXPECT_LT(spread(after), 15.0);
+    EXPECT_GT(*std::min_element(after.begin(), after.end()), 235.0);
+    // Ink stays dark: the head outline at the top of the head.
+    EXPECT_LT(g1(200, 450), 140);
+}
+
+}  // namespace
+}  // namespace puppet::image
