@@ -9,8 +9,10 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/annotation/Annotation.hpp>
 #include <puppet/rig/Build.hpp>
 #include <puppet/rig/Rig.hpp>
+#include <puppet/rig/Views.hpp>
 
 namespace puppet::rig::detail_testing {
 
@@ -155,6 +157,89 @@ inline void expectValidMesh(const Rig& rig, const View& view, const Variant& var
         EXPECT_NE(b, index(Joint::Root));
     }
     (void)report;
+}
+
+// Parts that move (translate != None on them or an ancestor part) and static parts that hide on
+// the back (on them or an ancestor), by annotation index.
+inline void partKinds(const annotation::Annotation& a, std::vector<bool>& moves,
+                      std::vector<bool>& hob) {
+    moves.assign(a.parts.size(), false);
+    hob.assign(a.parts.size(), false);
+    for (std::size_t i = 0; i < a.parts.size(); ++i) {
+        for (const annotation::Part* p = &a.parts[i]; p;) {
+            moves[i] = moves[i] || p->translate != annotation::Translate::None;
+            hob[i] = hob[i] || p->hideOnBack;
+            const annotation::Part* up = nullptr;
+            if (p->parentKind == annotation::ParentKind::Part) {
+                for (const auto& q : a.parts) {
+                    if (q.id == p->parent) {
+                        up = &q;
+                    }
+                }
+            }
+            p = up;
+        }
+    }
+}
+
+// Spec A8 for a view's base variant: the front texture changes (is inpainted) on moving parts
+// and nowhere else but a 2 px band around them; the back texture also on static hide-on-back
+// parts. `v` is the view before inpainting (buildView).
+inline void expectTexturesChangeOnlyWhereRemoved(const annotation::Annotation& a,
+                                                 const ViewImage& v, const Rig& rig,
+                                                 const View& view) {
+    std::vector<bool> moves, hobAny;
+    partKinds(a, moves, hobAny);
+    cv::Mat1b moving(v.mask.size(), std::uint8_t(0)), hob(v.mask.size(), std::uint8_t(0));
+    for (std::size_t p = 0; p < a.parts.size(); ++p) {
+        if (v.partMask[p].empty()) {
+            continue;
+        }
+        if (moves[p]) {
+            moving |= v.partMask[p];
+        } else if (hobAny[p]) {
+            hob |= v.partMask[p];
+        }
+    }
+    cv::Mat1b movingBand, hobBand;
+    cv::dilate(moving, movingBand, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+    cv::dilate(hob, hobBand, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+    const Variant& var = view.variants[0];
+    const Texture& front = rig.textures[static_cast<std::size_t>(var.textureFront)];
+    const Texture& back = rig.textures[static_cast<std::size_t>(var.textureBack)];
+    EXPECT_EQ(var.textureFront != var.textureBack, cv::countNonZero(hob) > 0);
+    int movingPx = 0, movingChanged = 0, hobPx = 0, hobChangedBack = 0, hobChangedFront = 0;
+    int wrongFront = 0, wrongBack = 0;
+    for (int y = 0; y < front.rgba.rows; ++y) {
+        for (int x = 0; x < front.rgba.cols; ++x) {
+            const cv::Point l = cv::Point(x, y) + front.origin - v.area.tl();
+            const cv::Vec4b f = front.rgba(y, x), b = back.rgba(y, x);
+            // The texture's placement covers every variant; the base lies inside the view.
+            if (!cv::Rect(0, 0, v.mask.cols, v.mask.rows).contains(l) || !v.mask(l)) {
+                EXPECT_EQ(f[3], 0);
+                continue;
+            }
+            const cv::Vec4b orig = v.rgba(l);
+            if (moving(l)) {
+                ++movingPx;
+                movingChanged += f != orig;
+            } else if (!movingBand(l)) {
+                wrongFront += f != orig;
+            }
+            if (hob(l)) {
+                ++hobPx;
+                hobChangedBack += b != orig;
+                hobChangedFront += f != orig;
+            } else if (!movingBand(l) && !hobBand(l)) {
+                wrongBack += b != orig;
+            }
+        }
+    }
+    EXPECT_EQ(wrongFront, 0) << "front texture changed outside the moving parts";
+    EXPECT_EQ(wrongBack, 0) << "back texture changed outside the removed parts";
+    EXPECT_GE(movingChanged, 0.8 * movingPx) << "moving parts were not inpainted";
+    EXPECT_GE(hobChangedBack, 0.8 * hobPx) << "hide-on-back parts were not inpainted on the back";
+    EXPECT_EQ(hobChangedFront, 0) << "static parts changed on the front";
 }
 
 }  // namespace puppet::rig::detail_testing

@@ -437,59 +437,10 @@ TEST_F(Synthetic, A7MeshesAreValidQualityMeshesOfTheirMasks) {
 
 TEST_F(Synthetic, A8TexturesChangeOnlyWhereTheirPartsWereRemoved) {
     for (int vi = 0; vi < 2; ++vi) {
-        const ViewImage& v = vi == 0 ? left : right;
-        const Variant& var = rig.views[static_cast<std::size_t>(vi)].variants[0];
-        const Texture& front = rig.textures[static_cast<std::size_t>(var.textureFront)];
-        const Texture& back = rig.textures[static_cast<std::size_t>(var.textureBack)];
-        ASSERT_NE(var.textureFront, var.textureBack);  // the buttons hide on the back
-        cv::Mat1b moving(v.mask.size(), std::uint8_t(0)), hob(v.mask.size(), std::uint8_t(0));
-        for (std::size_t p = 0; p < a.parts.size(); ++p) {
-            if (v.partMask[p].empty()) {
-                continue;
-            }
-            const int id = a.parts[p].id;
-            const bool moves =
-                id == testing::kEyeLId || id == testing::kEyeRId || id == testing::kMouthId;
-            const bool buttons = id == testing::kButton1Id || id == testing::kButton2Id;
-            if (moves) {
-                moving |= v.partMask[p];
-            } else if (buttons) {
-                hob |= v.partMask[p];
-            }
-        }
-        cv::Mat1b movingBand, hobBand;
-        cv::dilate(moving, movingBand, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
-        cv::dilate(hob, hobBand, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
-        int movingPx = 0, movingChanged = 0, hobPx = 0, hobChangedBack = 0, hobChangedFront = 0;
-        for (int y = 0; y < front.rgba.rows; ++y) {
-            for (int x = 0; x < front.rgba.cols; ++x) {
-                const cv::Point l = cv::Point(x, y) + front.origin - v.area.tl();
-                const cv::Vec4b orig = v.rgba(l);
-                const cv::Vec4b f = front.rgba(y, x), b = back.rgba(y, x);
-                if (!v.mask(l)) {
-                    ASSERT_EQ(f[3], 0);
-                    continue;
-                }
-                if (moving(l)) {
-                    ++movingPx;
-                    movingChanged += f != orig;
-                } else if (!movingBand(l)) {
-                    ASSERT_EQ(f, orig) << "front changed outside the moving parts at " << l;
-                }
-                if (hob(l)) {
-                    ++hobPx;
-                    hobChangedBack += b != orig;
-                    hobChangedFront += f != orig;
-                } else if (!movingBand(l) && !hobBand(l)) {
-                    ASSERT_EQ(b, orig) << "back changed outside the removed parts at " << l;
-                }
-            }
-        }
-        EXPECT_GT(movingPx, 300);
-        EXPECT_GT(movingChanged, 0.9 * movingPx);
-        EXPECT_GT(hobPx, 200);
-        EXPECT_GT(hobChangedBack, 0.9 * hobPx);
-        EXPECT_EQ(hobChangedFront, 0);  // static buttons stay on the front
+        const View& view = rig.views[static_cast<std::size_t>(vi)];
+        // The buttons hide on the back: the back texture differs from the front.
+        EXPECT_NE(view.variants[0].textureFront, view.variants[0].textureBack);
+        detail_testing::expectTexturesChangeOnlyWhereRemoved(a, vi == 0 ? left : right, rig, view);
     }
 }
 

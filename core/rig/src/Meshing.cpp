@@ -217,7 +217,7 @@ Result<MeshResult> meshMask(const MeshRequest& req) {
         } else if (inside || n.dist <= req.snapPx) {
             pts[ju] = n.point;
             inserts.push_back({n.ring, n.seg, n.t, n.point});
-            if (!inside || n.dist > 0.75) {
+            if (n.dist > 0.05 && (!inside || n.dist > 0.75)) {
                 out.notes.push_back("mesh: " + std::string(name(static_cast<Joint>(j))) +
                                     " moved " + std::to_string(n.dist).substr(0, 4) +
                                     " px onto the mask's boundary");
