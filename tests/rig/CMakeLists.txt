@@ -4,3 +4,11 @@ puppet_test(triangulate_tests LABEL unit
 puppet_test(rig_tests LABEL unit
   SOURCES RigTest.cpp RigFileTest.cpp RealRigTest.cpp
   DEPS puppet::rig puppet::annotation)
+# The shipped command line on a synthetic annotation folder.
+if(TARGET puppet AND PUPPET_BUILD_TESTS)
+  puppet_test(rig_cli_tests LABEL integration
+    SOURCES CliTest.cpp
+    DEPS puppet::annotation nlohmann_json::nlohmann_json)
+  target_compile_definitions(rig_cli_tests PRIVATE PUPPET_CLI="$<TARGET_FILE:puppet>")
+  add_dependencies(rig_cli_tests puppet)
+endif()

@@ -1,0 +1,90 @@
+// `puppet rig` and `puppet rig-show` run as shipped (integration): a synthetic annotation folder
+// in, a rig file, its JSON summary and the PNGs out; bad input gives an exit code and a reason.
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <puppet/annotation/Document.hpp>
+
+#include "SyntheticFigure.hpp"
+
+namespace puppet::rig {
+namespace {
+
+namespace fs = std::filesystem;
+
+int run(const std::string& args, std::string* out = nullptr) {
+    const fs::path log = fs::temp_directory_path() / "puppet-rig-cli-out.txt";
+    const std::string cmd = std::string(PUPPET_CLI) + " " + args + " >" + log.string() + " 2>&1";
+    const int status = std::system(cmd.c_str());
+    if (out) {
+        std::ifstream in(log);
+        std::stringstream ss;
+        ss << in.rdbuf();
+        *out = ss.str();
+    }
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+class RigCli : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir = fs::temp_directory_path() / ("puppet-rig-cli-" + std::to_string(::getpid()));
+        fs::remove_all(dir);
+        ASSERT_TRUE(annotation::save(testing::figure(), dir / "ann"));
+    }
+    void TearDown() override { fs::remove_all(dir); }
+    fs::path dir;
+};
+
+TEST_F(RigCli, RigWritesTheFileAndPrintsItsSummary) {
+    std::string out;
+    ASSERT_EQ(
+        run("rig " + (dir / "ann").string() + " -o " + (dir / "a.rig").string() + " --json", &out),
+        0)
+        << out;
+    const auto line = out.substr(out.find('{'));
+    const auto j = nlohmann::json::parse(line);
+    EXPECT_EQ(j["views"], 2);
+    EXPECT_EQ(j["meshes"], nlohmann::json::array({2, 2}));
+    EXPECT_GT(j["vertices"].get<int>(), 200);
+    EXPECT_GT(j["triangles"].get<int>(), j["vertices"].get<int>());
+    EXPECT_GE(j["min_angle_deg"].get<double>(), 20.0);
+    EXPECT_EQ(j["parts"], 8);
+    EXPECT_GT(j["build_ms"].get<double>(), 0.0);
+    EXPECT_GT(fs::file_size(dir / "a.rig"), 1000u);
+
+    ASSERT_EQ(run("rig-show " + (dir / "a.rig").string() + " -o " + (dir / "show").string(), &out),
+              0)
+        << out;
+    for (const char* f : {"left_variant0_none-right_mesh.png", "right_variant1_none-left_front.png",
+                          "left_variant0_none-right_mask.png", "right_variant0_none-right_back.png",
+                          "left_part10.png", "background.png"}) {
+        EXPECT_TRUE(fs::exists(dir / "show" / f)) << f;
+    }
+}
+
+TEST_F(RigCli, BadInputFailsWithAReason) {
+    std::string out;
+    EXPECT_EQ(run("rig " + (dir / "missing").string() + " -o " + (dir / "x.rig").string(), &out),
+              1);
+    EXPECT_NE(out.find("puppet rig"), std::string::npos);
+    EXPECT_EQ(run("rig", &out), 2);
+    {
+        std::ofstream bad(dir / "bad.rig", std::ios::binary);
+        bad << "PUPRIG not really a rig";
+    }
+    EXPECT_EQ(run("rig-show " + (dir / "bad.rig").string() + " -o " + (dir / "s").string(), &out),
+              1);
+    EXPECT_NE(out.find("bad.rig"), std::string::npos) << out;
+}
+
+}  // namespace
+}  // namespace puppet::rig
