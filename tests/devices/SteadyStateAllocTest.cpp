@@ -15,7 +15,9 @@
 #include <puppet/drivers/EvdevTouch.hpp>
 #include <puppet/drivers/EventLoop.hpp>
 #include <puppet/drivers/FakeTouchDevice.hpp>
+#include <puppet/drivers/FakeV4l2Device.hpp>
 #include <puppet/drivers/FrameDecode.hpp>
+#include <puppet/drivers/V4l2Camera.hpp>
 
 namespace {
 std::atomic<bool> counting{false};
@@ -122,6 +124,32 @@ TEST(DeviceAllocations, YuyvPreviewDecodeReusesItsBuffer) {
         (void)decodeFrame(PixelFormat::Yuyv, yuyv, 640, 480, 0, bgr);
     }
     EXPECT_EQ(count.n(), 0);
+}
+
+TEST(DeviceAllocations, V4l2YuyvPreviewFramesThroughTheLoop) {
+    cv::setNumThreads(0);
+    FakeV4l2Config fc;
+    fc.formats = {{V4L2_PIX_FMT_YUYV, {{640, 480}}}};
+    fc.scene = cv::Mat(480, 640, CV_8UC3, cv::Scalar(90, 140, 210));
+    FakeV4l2Device device(fc);
+    device.setRecordCalls(false);
+    EventLoop loop;
+    V4l2CameraConfig config;
+    V4l2Camera camera(loop, config, device);
+    long frames = 0;
+    camera.setFrameHandler([&](const Frame& f) { frames += f.bgr.cols == 640; });
+    ASSERT_TRUE(camera.startPreview());
+    for (int i = 0; i < 5; ++i) {
+        ASSERT_TRUE(device.deliverFrame());
+        ASSERT_TRUE(loop.runOnce(0ns));
+    }
+    Count count;
+    for (int i = 0; i < 200; ++i) {
+        device.deliverFrame();
+        (void)loop.runOnce(0ns);
+    }
+    EXPECT_EQ(count.n(), 0);
+    EXPECT_EQ(frames, 205);
 }
 
 }  // namespace

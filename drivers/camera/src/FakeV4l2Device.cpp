@@ -71,7 +71,7 @@ std::vector<std::string> FakeV4l2Device::listDevices() {
 }
 
 int FakeV4l2Device::open(const std::string& path, int flags) {
-    calls_.push_back("open " + path);
+    log("open " + path);
     (void)flags;
     if (!plugged_ || (path != config_.path && path != metaPath())) {
         return fail(ENOENT);
@@ -83,7 +83,7 @@ int FakeV4l2Device::open(const std::string& path, int flags) {
 }
 
 int FakeV4l2Device::close(int fd) {
-    calls_.push_back("close");
+    log("close");
     const auto it = open_.find(fd);
     if (it == open_.end()) {
         return fail(EBADF);
@@ -129,13 +129,13 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
     if (const auto f = failures_.find(request); f != failures_.end()) {
         const int err = f->second;
         failures_.erase(f);
-        calls_.push_back("ioctl failed: " + std::to_string(err));
+        log("ioctl failed: " + std::to_string(err));
         return fail(err);
     }
     const bool meta = it->second.meta;
     switch (request) {
         case VIDIOC_QUERYCAP: {
-            calls_.push_back("QUERYCAP");
+            log("QUERYCAP");
             auto* cap = static_cast<v4l2_capability*>(arg);
             std::memset(cap, 0, sizeof *cap);
             copyString(cap->driver, sizeof cap->driver, config_.driver);
@@ -211,17 +211,17 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
             f->fmt.pix.bytesperline =
                 fourcc_ == V4L2_PIX_FMT_YUYV ? static_cast<std::uint32_t>(width_ * 2) : 0;
             f->fmt.pix.sizeimage = static_cast<std::uint32_t>(width_ * height_ * 2);
-            calls_.push_back("S_FMT " + fourccName(fourcc_) + " " + std::to_string(width_) + "x" +
-                             std::to_string(height_));
+            log("S_FMT " + fourccName(fourcc_) + " " + std::to_string(width_) + "x" +
+                std::to_string(height_));
             encodePayload();
             return 0;
         }
         case VIDIOC_S_PARM:
-            calls_.push_back("S_PARM");
+            log("S_PARM");
             return 0;
         case VIDIOC_REQBUFS: {
             auto* r = static_cast<v4l2_requestbuffers*>(arg);
-            calls_.push_back("REQBUFS " + std::to_string(r->count));
+            log("REQBUFS " + std::to_string(r->count));
             if (r->memory != V4L2_MEMORY_MMAP || r->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) {
                 return fail(EINVAL);
             }
@@ -242,6 +242,7 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
                  1) /
                 kPage * kPage;
             buffers_.resize(r->count);
+            doneQueue_.reserve(r->count);
             for (auto& b : buffers_) {
                 b.memory.assign(size, 0);
             }
@@ -250,7 +251,7 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
         }
         case VIDIOC_QUERYBUF: {
             auto* b = static_cast<v4l2_buffer*>(arg);
-            calls_.push_back("QUERYBUF " + std::to_string(b->index));
+            log("QUERYBUF " + std::to_string(b->index));
             if (owner_ != fd || b->index >= buffers_.size()) {
                 return fail(EINVAL);
             }
@@ -260,7 +261,7 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
         }
         case VIDIOC_QBUF: {
             auto* b = static_cast<v4l2_buffer*>(arg);
-            calls_.push_back("QBUF " + std::to_string(b->index));
+            log("QBUF " + std::to_string(b->index));
             if (owner_ != fd || b->index >= buffers_.size() || buffers_[b->index].queued) {
                 return fail(EINVAL);
             }
@@ -277,7 +278,7 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
                 return fail(EAGAIN);
             }
             const std::uint32_t i = doneQueue_.front();
-            doneQueue_.pop_front();
+            doneQueue_.erase(doneQueue_.begin());
             char byte = 0;
             (void)::read(it->second.read.get(), &byte, 1);
             Buf& buf = buffers_[i];
@@ -290,18 +291,18 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
             b->field = V4L2_FIELD_NONE;
             toTimeval(buf.time, b->timestamp);
             b->length = static_cast<std::uint32_t>(buf.memory.size());
-            calls_.push_back("DQBUF " + std::to_string(i));
+            log("DQBUF " + std::to_string(i));
             return 0;
         }
         case VIDIOC_STREAMON:
-            calls_.push_back("STREAMON");
+            log("STREAMON");
             if (owner_ != fd || buffers_.empty()) {
                 return fail(EINVAL);
             }
             streaming_ = true;
             return 0;
         case VIDIOC_STREAMOFF: {
-            calls_.push_back("STREAMOFF");
+            log("STREAMOFF");
             streaming_ = false;
             // All buffers return to the application, and the fd stops being readable.
             for (auto& b : buffers_) {
@@ -332,7 +333,7 @@ void* FakeV4l2Device::mmap(std::size_t length, int prot, int flags, int fd, off_
         errno = EINVAL;
         return MAP_FAILED;
     }
-    calls_.push_back("mmap " + std::to_string(index));
+    log("mmap " + std::to_string(index));
     buffers_[index].mapped = true;
     return buffers_[index].memory.data();
 }
@@ -341,12 +342,12 @@ int FakeV4l2Device::munmap(void* address, std::size_t length) {
     for (std::size_t i = 0; i < buffers_.size(); ++i) {
         if (buffers_[i].memory.data() == address && buffers_[i].memory.size() == length) {
             buffers_[i].mapped = false;
-            calls_.push_back("munmap " + std::to_string(i));
+            log("munmap " + std::to_string(i));
             return 0;
         }
     }
     // Buffers of an fd closed by an unplug are gone already; unmapping them is still fine.
-    calls_.push_back("munmap");
+    log("munmap");
     return 0;
 }
 

@@ -62,9 +62,14 @@ std::shared_ptr<libcamera::CameraManager> manager() {
     return m;
 }
 
+// One mmap of a dmabuf, unmapped on destruction.
 struct Mapping {
-    void* data = MAP_FAILED;
-    std::size_t length = 0;
+    Mapping(void* d, std::size_t n) : data(d), length(n) {}
+    Mapping(const Mapping&) = delete;
+    Mapping& operator=(const Mapping&) = delete;
+    ~Mapping() { ::munmap(data, length); }
+    void* data;
+    std::size_t length;
 };
 
 }  // namespace
@@ -98,7 +103,7 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
     std::unique_ptr<libcamera::CameraConfiguration> cameraConfig;
     std::unique_ptr<libcamera::FrameBufferAllocator> allocator;
     std::vector<std::unique_ptr<libcamera::Request>> requests;
-    std::map<const libcamera::FrameBuffer*, Mapping> mappings;
+    std::map<const libcamera::FrameBuffer*, std::unique_ptr<Mapping>> mappings;
     libcamera::Stream* preview = nullptr;
     libcamera::Stream* still = nullptr;
     PixelFormat previewFormat = PixelFormat::Bgr24;
@@ -194,7 +199,7 @@ void LibcameraCamera::Impl::setup() {
                 teardown();
                 throw std::runtime_error("camera " + id + ": cannot map a buffer");
             }
-            mappings[b.get()] = Mapping{data, length};
+            mappings[b.get()] = std::make_unique<Mapping>(data, length);
         }
     }
     for (const auto& b : allocator->buffers(preview)) {
@@ -216,9 +221,6 @@ void LibcameraCamera::Impl::teardown() {
         camera->requestCompleted.disconnect(this);
     }
     requests.clear();
-    for (auto& [b, m] : mappings) {
-        ::munmap(m.data, m.length);
-    }
     mappings.clear();
     allocator.reset();
     cameraConfig.reset();
@@ -290,7 +292,7 @@ std::span<const std::uint8_t> LibcameraCamera::Impl::bytesOf(libcamera::FrameBuf
         used =
             std::max<std::size_t>(used, std::size_t{planes[i].offset} + meta.planes()[i].bytesused);
     }
-    return {static_cast<const std::uint8_t*>(it->second.data), std::min(used, it->second.length)};
+    return {static_cast<const std::uint8_t*>(it->second->data), std::min(used, it->second->length)};
 }
 
 void LibcameraCamera::Impl::process(libcamera::Request* r) {

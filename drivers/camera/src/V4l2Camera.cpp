@@ -246,7 +246,7 @@ std::string V4l2Camera::description() const {
 int V4l2Camera::xioctl(unsigned long request, void* arg) {
     int r = 0;
     do {
-        r = sys_.ioctl(fd_, request, arg);
+        r = sys_.ioctl(fd_.get(), request, arg);
     } while (r < 0 && errno == EINTR);
     return r;
 }
@@ -279,7 +279,7 @@ Status V4l2Camera::openDevice() {
                 }
                 continue;
             }
-            fd_ = fd;
+            fd_ = V4l2Fd(sys_, fd);
             v4l2_capability cap{};
             if (xioctl(VIDIOC_QUERYCAP, &cap) < 0) {
                 if (pass == 2) {
@@ -456,7 +456,7 @@ Status V4l2Camera::startStream(Stream which) {
         if (xioctl(VIDIOC_QUERYBUF, &b) < 0) {
             return failed("VIDIOC_QUERYBUF " + std::to_string(i));
         }
-        void* p = sys_.mmap(b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_,
+        void* p = sys_.mmap(b.length, PROT_READ | PROT_WRITE, MAP_SHARED, fd_.get(),
                             static_cast<off_t>(b.m.offset));
         if (p == MAP_FAILED) {
             return failed("mmap of buffer " + std::to_string(i));
@@ -476,7 +476,7 @@ Status V4l2Camera::startStream(Stream which) {
     if (xioctl(VIDIOC_STREAMON, &type) < 0) {
         return failed("VIDIOC_STREAMON");
     }
-    watch_ = std::make_unique<FdWatch>(loop_, fd_, POLLIN,
+    watch_ = std::make_unique<FdWatch>(loop_, fd_.get(), POLLIN,
                                        [this](short revents) { onReadable(revents); });
     frameTimer_.start(config_.frameTimeout);
     return {};
@@ -485,13 +485,13 @@ Status V4l2Camera::startStream(Stream which) {
 void V4l2Camera::stopStream() {
     watch_.reset();
     frameTimer_.stop();
-    if (stream_ != Stream::None && fd_ >= 0) {
+    if (stream_ != Stream::None && fd_) {
         int type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
         (void)xioctl(VIDIOC_STREAMOFF, &type);
     }
     const bool hadBuffers = stream_ != Stream::None;
     buffers_.clear();
-    if (hadBuffers && fd_ >= 0) {
+    if (hadBuffers && fd_) {
         v4l2_requestbuffers req{};
         req.count = 0;
         req.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
@@ -504,10 +504,7 @@ void V4l2Camera::stopStream() {
 
 void V4l2Camera::closeDevice() {
     stopStream();
-    if (fd_ >= 0) {
-        sys_.close(fd_);
-        fd_ = -1;
-    }
+    fd_.reset();
 }
 
 void V4l2Camera::lost(const std::string& why) {

@@ -9,7 +9,6 @@
 // Like UVC, it shows a second node (a metadata device) that a driver must skip.
 
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <optional>
 #include <string>
@@ -72,6 +71,8 @@ public:
     // "REQBUFS 0", "close" (ENUM_* calls are left out: there are dozens).
     const std::vector<std::string>& calls() const { return calls_; }
     void clearCalls() { calls_.clear(); }
+    // Off: nothing is logged (for allocation tests and benchmarks of the driver alone).
+    void setRecordCalls(bool yes) { record_ = yes; }
     bool streaming() const { return streaming_; }
     int openFds() const { return static_cast<int>(open_.size()); }
     int mappedBuffers() const;
@@ -100,6 +101,11 @@ private:
         bool dead = false;  // opened before an unplug
     };
     int fail(int err);
+    void log(std::string call) {
+        if (record_) {
+            calls_.push_back(std::move(call));
+        }
+    }
     std::string metaPath() const;
     void encodePayload();
     void releaseBuffers();
@@ -110,7 +116,7 @@ private:
     std::map<int, OpenFd> open_;
     int owner_ = -1;  // the fd that owns the buffers
     std::vector<Buf> buffers_;
-    std::deque<std::uint32_t> doneQueue_;
+    std::vector<std::uint32_t> doneQueue_;  // oldest first; at most the buffer count
     bool streaming_ = false;
     std::uint32_t fourcc_ = 0;
     int width_ = 0;
@@ -121,6 +127,7 @@ private:
     bool roundSizes_ = false;
     std::map<unsigned long, int> failures_;
     std::vector<std::string> calls_;
+    bool record_ = true;
 };
 
 }  // namespace puppet::drivers

@@ -41,6 +41,36 @@ public:
 // The kernel's. Never destroyed.
 V4l2Sys& systemV4l2();
 
+// The owner of one fd opened through a V4l2Sys: closed through it, once.
+class V4l2Fd {
+public:
+    V4l2Fd() = default;
+    V4l2Fd(V4l2Sys& sys, int fd) : sys_(&sys), fd_(fd) {}
+    V4l2Fd(const V4l2Fd&) = delete;
+    V4l2Fd& operator=(const V4l2Fd&) = delete;
+    V4l2Fd(V4l2Fd&& o) noexcept : sys_(o.sys_), fd_(std::exchange(o.fd_, -1)) {}
+    V4l2Fd& operator=(V4l2Fd&& o) noexcept {
+        if (this != &o) {
+            reset();
+            sys_ = o.sys_;
+            fd_ = std::exchange(o.fd_, -1);
+        }
+        return *this;
+    }
+    ~V4l2Fd() { reset(); }
+    int get() const { return fd_; }
+    explicit operator bool() const { return fd_ >= 0; }
+    void reset() {
+        if (fd_ >= 0) {
+            sys_->close(std::exchange(fd_, -1));
+        }
+    }
+
+private:
+    V4l2Sys* sys_ = nullptr;
+    int fd_ = -1;
+};
+
 struct V4l2SizeRange {
     // A discrete size has min == max and step 0.
     int minWidth = 0, maxWidth = 0, stepWidth = 0;
@@ -77,7 +107,7 @@ public:
 
     std::string_view backendName() const override { return "v4l2"; }
     std::string description() const override;
-    bool connected() const override { return fd_ >= 0; }
+    bool connected() const override { return static_cast<bool>(fd_); }
     Status startPreview() override;
     void stopPreview() override;
     bool previewWanted() const override { return wantPreview_; }
@@ -116,7 +146,7 @@ private:
     EventLoop& loop_;
     V4l2CameraConfig config_;
     V4l2Sys& sys_;
-    int fd_ = -1;
+    V4l2Fd fd_;
     std::string path_;
     std::string card_, driver_, bus_;
     std::vector<V4l2FormatOffer> offers_;
