@@ -1,0 +1,229 @@
+// `puppet render FILE.rig FILE.bvh|FILE.clip [--camera SPEC] [--mode story|stage] [--size WxH]
+// [--frames A:B] [--fps N] [--characters N] [--transparent] -o OUT`: renders the rig playing the
+// clip, headless (Mesa's software renderer here, the GPU on the board), into an MP4 (H.264), a
+// GIF or a PNG sequence (%04d in OUT). Frame f shows time f / fps; --frames is half-open.
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <unistd.h>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+#include <puppet/display/HeadlessDisplay.hpp>
+#include <puppet/export/Movie.hpp>
+#include <puppet/export/VideoWriter.hpp>
+#include <puppet/motion/Bvh.hpp>
+#include <puppet/motion/ClipBuilder.hpp>
+#include <puppet/motion/ClipFile.hpp>
+#include <puppet/render/Renderer.hpp>
+#include <puppet/retarget/Retarget.hpp>
+#include <puppet/rig/RigFile.hpp>
+#include <puppet/scene/Camera.hpp>
+#include <puppet/scene/Character.hpp>
+#include <puppet/scene/CharacterModel.hpp>
+#include <puppet/scene/Stage.hpp>
+
+#include "Command.hpp"
+
+namespace {
+
+using namespace puppet;
+
+int failWith(int code, const std::string& what, const std::string& message) {
+    std::fprintf(stderr, "puppet render: %s%s%s\n", what.c_str(), what.empty() ? "" : ": ",
+                 message.c_str());
+    return code;
+}
+
+Result<motion::Clip> loadMotion(const std::filesystem::path& path) {
+    std::string ext = path.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    if (ext == ".clip") {
+        return motion::loadClip(path);
+    }
+    if (ext != ".bvh") {
+        return fail(Errc::Unsupported, "expected a .bvh or .clip file");
+    }
+    auto bvh = motion::loadBvh(path);
+    if (!bvh) {
+        return tl::unexpected(bvh.error());
+    }
+    motion::BuildOptions options;
+    options.name = path.stem().string();
+    return motion::buildClip(*bvh, options);
+}
+
+bool parseSize(const std::string& text, int& w, int& h) {
+    char x = 0;
+    char tail = 0;
+    return std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &tail) == 3 &&
+           (x == 'x' || x == 'X') && w > 0 && h > 0 && w <= 8192 && h <= 8192;
+}
+
+bool parseFrames(const std::string& text, std::int64_t& a, std::int64_t& b) {
+    long long x = 0, y = 0;
+    char colon = 0, tail = 0;
+    if (std::sscanf(text.c_str(), "%lld%c%lld%c", &x, &colon, &y, &tail) != 3 || colon != ':') {
+        return false;
+    }
+    a = x;
+    b = y;
+    return a >= 0 && b > a;
+}
+
+int runRender(int argc, char** argv) {
+    CLI::App app{"Render a rig playing a motion clip into an MP4, a GIF or PNG frames (headless)."};
+    std::string rigPath, clipPath, cameraSpec, mode = "stage", size = "1280x720", frames, out;
+    double fps = 30;
+    int characters = 1, samples = 4, quality = 20;
+    bool transparent = false;
+    app.add_option("RIG", rigPath, "rig file (puppet rig)")->required();
+    app.add_option("CLIP", clipPath, "motion: a .bvh file or a .clip file")->required();
+    app.add_option("-o,--output", out, "OUT.mp4, OUT.gif or OUT%04d.png")->required();
+    app.add_option("--camera", cameraSpec,
+                   "stage camera: yaw=DEG[,pitch=DEG][,orbit=SECONDS][,distance=M][,height=M]"
+                   "[,fov=DEG][,follow=0|1][,keys=t:yaw:pitch:dist;...][,path=FILE]; yaw 0 "
+                   "faces the clip's initial front; follows the characters unless follow=0");
+    app.add_option("--mode", mode,
+                   "stage (3D floor, moving camera) or story (the drawing's own "
+                   "page, fixed camera)")
+        ->check(CLI::IsMember({"stage", "story"}));
+    app.add_option("--size", size, "frame size WxH (even sides for MP4)");
+    app.add_option("--frames", frames, "output frames A:B (half-open; default: the whole clip)");
+    app.add_option("--fps", fps, "output frame rate")->check(CLI::Range(1.0, 120.0));
+    app.add_option("--characters", characters, "characters on the stage, side by side")
+        ->check(CLI::Range(1, 16));
+    app.add_flag("--transparent", transparent,
+                 "characters only, on transparency (GIF, PNG); no backdrop, floor or shadows");
+    app.add_option("--samples", samples, "multisampling for smooth edges (0 for none)")
+        ->check(CLI::Range(0, 16));
+    app.add_option("--quality", quality, "MP4: x264 CRF, 0 (best) .. 51")->check(CLI::Range(0, 51));
+    try {
+        app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+        return app.exit(e) == 0 ? cli::kExitOk : cli::kExitUsage;
+    }
+
+    // Usage first, before any loading.
+    int width = 0, height = 0;
+    if (!parseSize(size, width, height)) {
+        return failWith(cli::kExitUsage, "--size", "'" + size + "' is not WxH within 1..8192");
+    }
+    std::int64_t first = 0, end = 0;
+    if (!frames.empty() && !parseFrames(frames, first, end)) {
+        return failWith(cli::kExitUsage, "--frames", "'" + frames + "' is not A:B with 0 <= A < B");
+    }
+    auto container = video::containerFor(out);
+    if (!container) {
+        return failWith(cli::kExitUsage, "-o", container.error().message);
+    }
+    if (transparent && *container == video::Container::Mp4) {
+        return failWith(cli::kExitUsage, "--transparent", "MP4 has no transparency");
+    }
+    auto camera = scene::parseCameraSpec(cameraSpec);
+    if (!camera) {
+        return failWith(cli::kExitUsage, "--camera", camera.error().message);
+    }
+    if (cameraSpec.find("follow") == std::string::npos) {
+        camera->follow = true;
+    }
+
+    const auto rig = rig::load(rigPath);
+    if (!rig) {
+        return failWith(cli::kExitBadInput, rigPath, rig.error().message);
+    }
+    const auto model = scene::CharacterModel::create(*rig);
+    if (!model) {
+        return failWith(cli::kExitBadInput, rigPath, model.error().message);
+    }
+    const scene::StageMode stageMode =
+        mode == "story" ? scene::StageMode::Story : scene::StageMode::Stage;
+    if (stageMode == scene::StageMode::Story && rig->background < 0) {
+        return failWith(cli::kExitBadInput, rigPath,
+                        "this rig has no page with the figure inpainted out (story mode)");
+    }
+    const auto clip = loadMotion(clipPath);
+    if (!clip) {
+        return failWith(
+            clip.error().code == Errc::Unsupported ? cli::kExitUsage : cli::kExitBadInput, clipPath,
+            clip.error().message);
+    }
+    const auto binding = retarget::bindClip(*clip);
+    if (!binding) {
+        return failWith(cli::kExitBadInput, clipPath, binding.error().message);
+    }
+    if (frames.empty()) {
+        first = 0;
+        end = static_cast<std::int64_t>(std::floor(clip->duration() * fps + 1e-9)) + 1;
+    }
+
+    scene::StageOptions stageOptions;
+    stageOptions.mode = stageMode;
+    stageOptions.camera = *camera;
+    stageOptions.transparent = transparent;
+    scene::Stage stage(stageOptions);
+    std::vector<std::unique_ptr<scene::Character>> cast;
+    const auto n = static_cast<std::size_t>(characters);
+    for (std::size_t i = 0; i < n; ++i) {
+        scene::CharacterOptions options;
+        options.start =
+            stageMode == scene::StageMode::Story ? glm::dvec3(0.0) : scene::Stage::spot(i, n);
+        options.clipOffset = 0.37 * static_cast<double>(i);  // not all in step
+        cast.push_back(std::make_unique<scene::Character>(*model, options));
+        cast.back()->play(*clip, *binding);
+        stage.add(*cast.back());
+    }
+
+    display::HeadlessConfig displayConfig;
+    displayConfig.size = {width, height};
+    displayConfig.samples = samples;
+    auto display = display::HeadlessDisplay::open(displayConfig);
+    if (!display) {
+        return failWith(cli::kExitBadInput, "headless OpenGL ES", display.error().message);
+    }
+    if (auto st = (*display)->makeCurrent(); !st) {
+        return failWith(cli::kExitBadInput, "headless OpenGL ES", st.error().message);
+    }
+    auto renderer = render::Renderer::create();
+    if (!renderer) {
+        return failWith(cli::kExitBadInput, "renderer", renderer.error().message);
+    }
+    video::VideoOptions videoOptions;
+    videoOptions.fps = fps;
+    videoOptions.transparent = transparent;
+    videoOptions.quality = quality;
+    videoOptions.firstNumber = first;
+    auto writer = video::openVideo(out, width, height, videoOptions);
+    if (!writer) {
+        return failWith(
+            writer.error().code == Errc::InvalidArgument ? cli::kExitUsage : cli::kExitBadInput,
+            out, writer.error().message);
+    }
+    video::MovieOptions movie;
+    movie.frames = {first, end};
+    movie.fps = fps;
+    int status = cli::kExitOk;
+    {
+        video::ProgressBar bar("rendering " + std::filesystem::path(out).filename().string());
+        auto st =
+            video::renderMovie(stage, **display, **renderer, **writer, movie,
+                               [&bar](std::int64_t done, std::int64_t total) { bar(done, total); });
+        if (!st) {
+            status = failWith(cli::kExitBadInput, out, st.error().message);
+        }
+    }
+    renderer->reset();  // with its context current
+    return status;
+}
+
+const cli::Register reg{
+    {"render", "render a rig playing a clip into MP4, GIF or PNG frames", &runRender}};
+
+}  // namespace
