@@ -1,3 +1,5 @@
+#include <cstdio>
+#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -8,6 +10,13 @@
 
 namespace puppet::motion {
 namespace {
+
+// "J" and the index, without operator+ on literals (g++ 12 warns falsely there).
+std::string jointLabel(std::size_t i) {
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "J%zu", i);
+    return buf;
+}
 
 using testing::conventionNames;
 using testing::expectedMapping;
@@ -27,7 +36,7 @@ std::string nameOf(const Bvh& b, int node) {
 // Every joint renamed J<index>, so only the shape is left.
 Bvh anonymous(Bvh b) {
     for (std::size_t i = 0; i < b.nodes.size(); ++i) {
-        b.nodes[i].name = std::to_string(i).insert(0, "J");
+        b.nodes[i].name = jointLabel(i);
     }
     return b;
 }
@@ -238,7 +247,8 @@ TEST(Mapping, MappingFileOverridesAndChecks) {
     for (int p = 0; p < kClipPoints; ++p) {
         const int node = b.find(want[static_cast<std::size_t>(p)]);
         full += std::string(clipPointName(p)) + ": " +
-                (node < 0 ? std::string("none") : std::to_string(node).insert(0, "J")) + "\n";
+                (node < 0 ? std::string("none") : jointLabel(static_cast<std::size_t>(node))) +
+                "\n";
     }
     f = parseMappingFile(full);
     ASSERT_TRUE(f) << f.error().message;

@@ -2,6 +2,7 @@
 // the 16 drawing joints, and builds a normalized clip. Skips when the data folder is absent.
 
 #include <algorithm>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -20,6 +21,13 @@
 
 namespace puppet::motion {
 namespace {
+
+// "J" and the index, without operator+ on literals (g++ 12 warns falsely there).
+std::string jointLabel(std::size_t i) {
+    char buf[24];
+    std::snprintf(buf, sizeof buf, "J%zu", i);
+    return buf;
+}
 
 namespace fs = std::filesystem;
 
@@ -224,7 +232,7 @@ TEST(RealData, TopologyAgreesWithNamesOnEveryClipWithMotion) {
         ASSERT_TRUE(named);
         Bvh anon = *b;
         for (std::size_t i = 0; i < anon.nodes.size(); ++i) {
-            anon.nodes[i].name = std::to_string(i).insert(0, "J");
+            anon.nodes[i].name = jointLabel(i);
         }
         auto topo = mapByTopology(anon, samplePoses(anon));
         ASSERT_TRUE(topo) << topo.error().message;

@@ -1,6 +1,6 @@
 #pragma once
 
-// The authoring rig: a 23-joint human skeleton (Mixamo-style names), posed by a few angles per
+// The authoring rig: a 22-joint human skeleton (Mixamo-style names), posed by a few angles per
 // body part, turned into BVH channel values. Metres, +Y up, facing +Z; the figure's left is +X.
 // Angles are in degrees. In each limb's own frame, elbows bend only toward the biceps (and in),
 // knees only backward: the parametrization cannot bend a limb the wrong way.
