@@ -1,5 +1,4 @@
 #include <cstdio>
-#include <cstdio>
 #include <string>
 
 #include <gtest/gtest.h>
