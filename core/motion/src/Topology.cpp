@@ -318,16 +318,13 @@ Result<SkeletonMap> mapByTopology(const Bvh& bvh, const PoseSamples& poses) {
         break;
     }
     if (torso < 0) {
-        std::string counts;
-        for (std::size_t c : seen) {
-            counts += (counts.empty() ? "" : ", ") + std::to_string(c);
-        }
+        const auto [few, many] = std::minmax_element(seen.begin(), seen.end());
+        const std::string ends =
+            *few == *many ? std::to_string(*few)
+                          : "from " + std::to_string(*few) + " to " + std::to_string(*many);
         return fail(Errc::NotFound,
-                    "no head, two arms and two legs found: the hierarchy's limb "
-                    "ends number " +
-                        counts +
-                        " at decreasing scales, never a "
-                        "head and two hands on one spine plus two legs");
+                    "no head, two arms and two legs found: the hierarchy has " + ends +
+                        " limb ends, never a head and two hands on one spine plus two feet");
     }
     const int hips = tree.lca(feet[0], feet[1]);
 
