@@ -85,6 +85,10 @@ TEST(RigFile, TheWholeRigRoundTrips) {
     auto loaded = decode(syntheticFile());
     ASSERT_TRUE(loaded) << loaded.error().message;
     EXPECT_EQ(loaded->name, rig.name);
+    ASSERT_EQ(loaded->segments.size(), 2u);
+    EXPECT_EQ(loaded->segments[0].id, testing::kHeadId);
+    EXPECT_TRUE(loaded->segmentWithin(testing::kHeadId, testing::kHeadId));
+    EXPECT_FALSE(loaded->segmentWithin(testing::kHeadId, testing::kBodyId));
     EXPECT_EQ(loaded->imageSize, rig.imageSize);
     EXPECT_EQ(loaded->rootPx, rig.rootPx);
     EXPECT_EQ(loaded->heightPx, rig.heightPx);
@@ -194,7 +198,8 @@ TEST(RigFile, DamagedPayloadsWithValidChecksumsNeverCrashTheLoader) {
     EXPECT_GT(refused, 40);
     // A hostile count: 2^60 textures.
     auto p = payload;
-    const std::size_t countAt = 8 + synthetic().name.size() + 4 + 4 + 8 * 4 + 4 + 1;
+    const std::size_t countAt =
+        8 + synthetic().name.size() + 8 + 8 * synthetic().segments.size() + 4 + 4 + 8 * 4 + 4 + 1;
     const std::uint64_t huge = 1ull << 60;
     std::memcpy(p.data() + countAt, &huge, sizeof(huge));
     auto r = decode(bin::seal(kRigMagic, kRigFileVersion, p));

@@ -126,6 +126,60 @@ TEST_F(Synthetic, A2NoViewMixesLeftAndRightCues) {
     EXPECT_FALSE(rig.viewsShared);
 }
 
+TEST(RigViews, NestedSegmentsOfOppositeDirectionsAreMirroredTopDown) {
+    Options o;
+    o.nestedHair = true;
+    o.parts = false;
+    const auto a = figure(o);
+    ASSERT_TRUE(annotation::validate(a)) << annotation::validate(a).error().message;
+    auto l = buildView(a, Dir::Left);
+    auto r = buildView(a, Dir::Right);
+    ASSERT_TRUE(l && r);
+    const auto head = static_cast<std::size_t>(segIndex(a, testing::kHeadId));
+    const auto hair = static_cast<std::size_t>(segIndex(a, testing::kHairId));
+    const auto face = static_cast<std::size_t>(segIndex(a, testing::kFaceId));
+    // Left view: the head faces left already; the right-facing hair is mirrored on its own.
+    EXPECT_FALSE(l->segmentMirrored[head]);
+    EXPECT_TRUE(l->segmentMirrored[hair]);
+    EXPECT_EQ(l->segmentDir[hair], Dir::Left);
+    // Right view: the head is mirrored with the hair, which then faces left and is mirrored
+    // again about its own junction.
+    EXPECT_TRUE(r->segmentMirrored[head]);
+    EXPECT_TRUE(r->segmentMirrored[face]);
+    EXPECT_FALSE(r->segmentMirrored[hair]);
+    EXPECT_EQ(r->segmentDir[hair], Dir::Right);
+    for (const ViewImage* v : {&*l, &*r}) {
+        for (Dir d : v->segmentDir) {
+            EXPECT_NE(d, opposite(v->side));
+        }
+    }
+    // The tuft (left of centre in the drawing) moved right of centre in the left view.
+    auto tuftX = [](const ViewImage& v, std::size_t seg) {
+        double sx = 0, n = 0;
+        for (int y = 0; y < v.segment.rows; ++y) {
+            for (int x = 0; x < v.segment.cols; ++x) {
+                if (v.segment(y, x) == static_cast<short>(seg)) {
+                    sx += x + v.area.x;
+                    n += 1;
+                }
+            }
+        }
+        return sx / n;
+    };
+    const double drawn = detail_testing::centroidX(a.segments[hair].mask);
+    EXPECT_GT(tuftX(*l, hair), drawn + 10);
+    auto rig = build(a);
+    ASSERT_TRUE(rig) << rig.error().message;
+    EXPECT_TRUE(rig->segmentWithin(testing::kHairId, testing::kHeadId));
+    EXPECT_FALSE(rig->segmentWithin(testing::kHeadId, testing::kHairId));
+    EXPECT_FALSE(rig->segmentWithin(testing::kBodyId, testing::kHeadId));
+    for (const auto& view : rig->views) {
+        for (const auto& var : view.variants) {
+            detail_testing::expectValidMesh(*rig, view, var, {});
+        }
+    }
+}
+
 // --- A3: mirroring is an involution -----------------------------------------------------------
 
 // The annotation a view stands for: its pixels, masks and effective directions in the view's

@@ -24,7 +24,11 @@ struct Options {
     bool parts = true;    // nose, eyes, mouth, arrow, buttons
     Dir leftFoot = Dir::Right;
     Dir rightFoot = Dir::None;
+    bool nestedHair = false;  // the head split into hair (a tuft, facing right) and face
 };
+
+inline constexpr int kHairId = 3, kFaceId = 4;
+inline constexpr int kHairCutY = 70;
 
 inline void setJ(annotation::Annotation& a, Joint j, double x, double y) {
     a.joints[static_cast<std::size_t>(index(j))] = glm::dvec2(x, y);
@@ -77,6 +81,11 @@ inline annotation::Annotation figure(const Options& o = {}) {
         cv::circle(m, {200, 105}, 55, c, cv::FILLED);
         cv::rectangle(m, cv::Rect(185, 150, 31, 20), c, cv::FILLED);
     });
+    if (o.nestedHair) {
+        paint(a, {30, 80, 140}, [](cv::Mat& m, cv::Scalar c) {  // a tuft on the left
+            cv::circle(m, {158, 58}, 16, c, cv::FILLED);
+        });
+    }
     {
         cv::Mat3b bgr;
         cv::cvtColor(a.image, bgr, cv::COLOR_BGRA2BGR);
@@ -110,6 +119,20 @@ inline annotation::Annotation figure(const Options& o = {}) {
     body.mask = a.mask.clone();
     body.mask(cv::Rect(0, 0, a.mask.cols, kCutY)).setTo(0);
     a.segments = {head, body};
+    if (o.nestedHair) {
+        annotation::Segment hair, face;
+        hair.id = kHairId;
+        hair.parent = kHeadId;
+        hair.dir = Dir::Right;
+        hair.mask = head.mask.clone();
+        hair.mask(cv::Rect(0, kHairCutY, a.mask.cols, a.mask.rows - kHairCutY)).setTo(0);
+        face.id = kFaceId;
+        face.parent = kHeadId;
+        face.mask = head.mask.clone();
+        face.mask(cv::Rect(0, 0, a.mask.cols, kHairCutY)).setTo(0);
+        a.segments.push_back(hair);
+        a.segments.push_back(face);
+    }
     a.leftFoot.dir = o.leftFoot;
     a.rightFoot.dir = o.rightFoot;
 

@@ -309,6 +309,9 @@ public:
         if (!a_.source.image.empty()) {
             rig.name = a_.source.image;
         }
+        for (const auto& s : a_.segments) {
+            rig.segments.push_back({s.id, s.parent});
+        }
         snapPx_ = std::max(annotation::jointTolerancePx(a_.mask), 0.03 * rig.heightPx) + 1.0;
 
         const bool cues = hasOrientationCues(a_);

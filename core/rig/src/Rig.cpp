@@ -1,3 +1,5 @@
+#include <algorithm>
+
 #include <puppet/rig/Rig.hpp>
 
 namespace puppet::rig {
@@ -17,6 +19,21 @@ int View::variantFor(Dir dl, Dir dr) const {
         }
     }
     return best;
+}
+
+bool Rig::segmentWithin(int id, int ancestor) const {
+    for (std::size_t guard = 0; guard <= segments.size(); ++guard) {
+        if (id == ancestor) {
+            return true;
+        }
+        const auto it = std::find_if(segments.begin(), segments.end(),
+                                     [id](const SegmentInfo& s) { return s.id == id; });
+        if (it == segments.end() || it->parent < 0) {
+            return false;
+        }
+        id = it->parent;
+    }
+    return false;  // a cycle (never built; a damaged file is refused before)
 }
 
 }  // namespace puppet::rig

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -12,9 +13,9 @@ namespace puppet::rig {
 namespace {
 
 // Payload layout, version 1 (little-endian, as BinaryIO writes):
-//   string name | i32 w, h | f64 rootPx[2] | f64 heightPx, legLengthPx | i32 background |
-//   u8 viewsShared | u64 #textures { i32 ox, oy, w, h | bytes png } |
-//   (1 if shared else 2) views { u8 side | f64 rootPx[2] | dvec2 joints[] | u8 limbs[] |
+//   string name | u64 #segments { i32 id, parent } | i32 w, h | f64 rootPx[2] | f64 heightPx,
+//   legLengthPx | i32 background | u8 viewsShared | u64 #textures { i32 ox, oy, w, h | bytes png }
+//   | (1 if shared else 2) views { u8 side | f64 rootPx[2] | dvec2 joints[] | u8 limbs[] |
 //     u64 #variants { u8 dl, dr | i32 front, back | dvec2 rest[] | vec2 uv[] | u32x3 tri[] |
 //       i32 handle[] | u8 triBone[] | f32 triBoneDist[] | i16 triSeg[] | u32 handleVertices[] |
 //       i8 handleJoint[] } |
@@ -28,6 +29,7 @@ constexpr std::uint64_t kMaxVariants = 4;
 constexpr std::uint64_t kMaxVertices = 1u << 20;
 constexpr std::uint64_t kMaxParts = 1024;
 constexpr std::uint64_t kMaxName = 4096;
+constexpr std::uint64_t kMaxSegments = 256;
 
 // Reading helpers that turn a failed read into an early return.
 #define RIG_TRY(expr)                          \
@@ -351,6 +353,11 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
 Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
     bin::Writer w;
     w.putString(rig.name);
+    w.put<std::uint64_t>(rig.segments.size());
+    for (const auto& s : rig.segments) {
+        w.put<std::int32_t>(s.id);
+        w.put<std::int32_t>(s.parent);
+    }
     w.put<std::int32_t>(rig.imageSize.width);
     w.put<std::int32_t>(rig.imageSize.height);
     w.put(rig.rootPx.x);
@@ -388,6 +395,36 @@ Result<Rig> decode(std::span<const std::uint8_t> file, const LoadOptions& option
     Rig rig;
     std::int32_t w = 0, h = 0;
     RIG_TRY(r.getString(rig.name, kMaxName));
+    std::uint64_t nSeg = 0;
+    RIG_TRY(r.get(nSeg));
+    if (nSeg > kMaxSegments) {
+        return bad(std::to_string(nSeg) + " segments exceed the limit");
+    }
+    for (std::uint64_t i = 0; i < nSeg; ++i) {
+        SegmentInfo s;
+        RIG_TRY(r.get(s.id));
+        RIG_TRY(r.get(s.parent));
+        rig.segments.push_back(s);
+    }
+    for (const auto& s : rig.segments) {
+        // Parents must exist and the chain must end at the figure.
+        int id = s.id;
+        std::size_t steps = 0;
+        for (; steps <= rig.segments.size(); ++steps) {
+            const auto it = std::find_if(rig.segments.begin(), rig.segments.end(),
+                                         [id](const SegmentInfo& t) { return t.id == id; });
+            if (it == rig.segments.end()) {
+                return bad("segment " + std::to_string(s.id) + " has an unknown ancestor");
+            }
+            if (it->parent < 0) {
+                break;
+            }
+            id = it->parent;
+        }
+        if (steps > rig.segments.size()) {
+            return bad("the segment hierarchy has a cycle");
+        }
+    }
     RIG_TRY(r.get(w));
     RIG_TRY(r.get(h));
     if (w <= 0 || h <= 0 || w > kMaxTextureSide || h > kMaxTextureSide) {

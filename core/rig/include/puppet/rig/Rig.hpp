@@ -96,8 +96,16 @@ struct Texture {
     cv::Point origin;  // drawing px of pixel (0, 0); may be negative (mirrored beyond the page)
 };
 
+// A silhouette segment's place in the hierarchy (Mesh::triSeg and PartLayer::enclosingSegment
+// name segments by id; an enclosure by a segment covers its child segments too).
+struct SegmentInfo {
+    int id = 0;
+    int parent = -1;  // id, -1 for the figure
+};
+
 struct Rig {
     std::string name;
+    std::vector<SegmentInfo> segments;
     std::array<View, 2> views;  // [0] left view, [1] right view
     std::vector<Texture> textures;
     cv::Size imageSize;        // the drawing's size in px
@@ -108,6 +116,8 @@ struct Rig {
     bool viewsShared = false;  // no orientation cues: views[1] is views[0] (same textures, ARAP)
 
     const View& view(Dir side) const { return views[side == Dir::Right ? 1 : 0]; }
+    // True when segment `id` is `ancestor` or lies below it (false for unknown ids).
+    bool segmentWithin(int id, int ancestor) const;
 };
 
 }  // namespace puppet::rig
