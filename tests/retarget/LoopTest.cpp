@@ -23,8 +23,8 @@ TEST(Loop, RootContinuesAcrossLoops) {
     std::vector<testing::PosePoints> poses;
     for (int i = 0; i <= 60; ++i) {
         const double t = i / 60.0;
-        poses.push_back(
-            testing::translated(testing::tPose(), {0, 0.02 * std::sin(2 * std::numbers::pi * t), 0.6 * t}));
+        poses.push_back(testing::translated(
+            testing::tPose(), {0, 0.02 * std::sin(2 * std::numbers::pi * t), 0.6 * t}));
     }
     const motion::Clip clip = testing::clipFrom(poses);
     const ClipBinding binding = *bindClip(clip);

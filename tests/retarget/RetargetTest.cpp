@@ -36,7 +36,6 @@ double circularDiff(double a, double b) {
     return d;
 }
 
-
 struct Fixture {
     Figure figure = testing::testFigure();
     ClipBinding binding = *bindClip(testing::clipFrom({testing::tPose()}));

@@ -23,7 +23,9 @@ using PosePoints = std::array<glm::dvec3, motion::kClipPoints>;
 inline constexpr std::size_t at(Joint j) {
     return static_cast<std::size_t>(j);
 }
-inline constexpr std::size_t at(Limb l) { return static_cast<std::size_t>(l); }
+inline constexpr std::size_t at(Limb l) {
+    return static_cast<std::size_t>(l);
+}
 
 // A T-pose with the hips 1 m above the origin, facing +Z.
 inline PosePoints tPose() {
