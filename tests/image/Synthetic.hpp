@@ -116,7 +116,7 @@ inline FigureTruth drawFigure(cv::Mat3b& page, const FigureSpec& s) {
             cv::ellipse(sil, ip(a + cv::Point2d(0, 0.3 * u)), ax, 0, 0, 360, 255, cv::FILLED);
         } else {
             const std::vector<cv::Point> tri = {ip(a + cv::Point2d(-d * 0.3 * u, -0.1 * u)),
-                                                ip(a + cv::Point2d(d * 1.6 * u, 0.55 * u)),
+                                                ip(a + cv::Point2d(d * 1.1 * u, 0.55 * u)),
                                                 ip(a + cv::Point2d(-d * 0.3 * u, 0.55 * u))};
             cv::fillConvexPoly(page, tri, ink, cv::LINE_AA);
             cv::fillConvexPoly(sil, tri, 255);
@@ -144,7 +144,7 @@ inline FigureTruth drawFigure(cv::Mat3b& page, const FigureSpec& s) {
     if (s.face) {
         const double shift = 0.35 * s.faceDir;
         const int er = std::max(2, static_cast<int>(std::lround(0.13 * u)));
-        const cv::Point2d eyeL = P(-0.35 + shift, 0.8), eyeR = P(0.35 + shift, 0.8);
+        const cv::Point2d eyeL = P(-0.35 + shift, 0.7), eyeR = P(0.35 + shift, 0.7);
         for (const auto& e : {eyeL, eyeR}) {
             if (s.pupils) {
                 cv::circle(page, ip(e), 2 * er, ink, std::max(2, s.stroke / 2), cv::LINE_AA);

@@ -40,3 +40,14 @@ if(TARGET puppet_demo_art)
     SOURCES DemoDrawingTest.cpp
     DEPS puppet_demo_art)
 endif()
+
+if(TARGET puppet_render AND TARGET puppet_display_headless AND TARGET puppet_demo_art
+   AND TARGET puppet_rig AND TARGET puppet_scene)
+  add_library(puppet_render_demo_character STATIC support/DemoCharacter.cpp)
+  target_include_directories(puppet_render_demo_character PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+  target_link_libraries(puppet_render_demo_character PUBLIC puppet::rig puppet::scene puppet::motion
+    puppet::annotation PRIVATE puppet_demo_art puppet::warnings)
+  puppet_test(render_golden_tests LABEL golden
+    SOURCES GoldenTest.cpp
+    DEPS puppet_render_testsupport puppet_render_demo_character)
+endif()

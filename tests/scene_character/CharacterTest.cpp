@@ -471,3 +471,52 @@ TEST(Character, StoryPageUnderTheRestPose) {
 
 }  // namespace
 }  // namespace puppet::scene
+
+namespace puppet::scene {
+namespace {
+
+// Spec 3.9.4 with a segment as the reference: its triangles and its child segments' go into the
+// stencil.
+TEST(Character, SegmentEnclosureCoversChildSegments) {
+    rig::Rig r = testing::stickRig();
+    r.segments = {{testing::kHeadSegment, -1}, {8, testing::kHeadSegment}, {9, -1}};
+    std::size_t expected = 0;
+    for (auto& view : r.views) {
+        auto& mesh = view.variants[0].mesh;
+        int neck = 0;
+        expected = 0;
+        for (std::size_t t = 0; t < mesh.triSeg.size(); ++t) {
+            if (mesh.triSeg[t] == testing::kHeadSegment && neck++ == 1) {
+                mesh.triSeg[t] = 8;  // a child segment of the head
+            } else if (mesh.triBone[t] == index(Joint::Torso)) {
+                mesh.triSeg[t] = 9;  // another segment: not in the reference
+            }
+            expected += r.segmentWithin(mesh.triSeg[t], testing::kHeadSegment) ? 1u : 0u;
+        }
+        view.parts[1].maskedAncestor = -1;
+        view.parts[1].enclosingSegment = testing::kHeadSegment;
+    }
+    ASSERT_EQ(expected, 2u);
+    auto model = CharacterModel::create(r);
+    ASSERT_TRUE(model);
+    const motion::Clip clip = retarget::testing::clipFrom({retarget::testing::tPose()});
+    const auto binding = *retarget::bindClip(clip);
+    Character c(*model);
+    c.play(clip, binding);
+    ASSERT_TRUE(c.advance(0));
+    ASSERT_TRUE(c.update({0, 1, 3}));
+    DrawList list;
+    ASSERT_TRUE(c.appendTo(list, glm::mat4(1.0f)));
+    int refs = 0;
+    for (const auto& cmd : list.commands) {
+        if (cmd.stencilWrite) {
+            ++refs;
+            EXPECT_EQ(cmd.indexCount, 3 * expected);
+            EXPECT_EQ(cmd.texture, list.commands.front().texture) << "the body texture";
+        }
+    }
+    EXPECT_EQ(refs, 1);
+}
+
+}  // namespace
+}  // namespace puppet::scene

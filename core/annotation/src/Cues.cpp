@@ -98,44 +98,57 @@ cv::Mat1b headRegion(const Annotation& a, int* cutY) {
     if (cutY) {
         *cutY = bestY;
     }
-    cv::Mat1b upper = a.mask.clone();
-    upper.rowRange(std::clamp(bestY, 0, upper.rows), upper.rows).setTo(0);
+    const int rows = std::clamp(bestY, 1, a.mask.rows);
+    const cv::Mat1b upper = a.mask.rowRange(0, rows);
     if (cv::countNonZero(upper) == 0) {
         return {};
     }
-    return componentAt(upper, clampPt(head, a.mask.size()));
+    cv::Mat1b out(a.mask.size(), std::uint8_t{0});
+    const cv::Point hp = clampPt(head, upper.size());
+    const cv::Mat1b piece = componentAt(upper, hp);
+    if (piece.empty()) {
+        return {};
+    }
+    piece.copyTo(out.rowRange(0, rows));
+    return out;
 }
 
 cv::Mat1b innerInk(const Annotation& a, const cv::Mat1b& region) {
-    const cv::Mat1b area = region.empty() ? a.mask : region;
+    const cv::Mat1b& area = region.empty() ? a.mask : region;
     const cv::Rect box = cv::boundingRect(area);
     cv::Mat1b out(a.mask.size(), std::uint8_t{0});
     if (box.area() == 0) {
         return out;
     }
-    cv::Mat1b gray;
-    cv::cvtColor(a.image, gray, cv::COLOR_BGRA2GRAY);
-    // Darker than the surroundings (works on white paper and on a coloured-in face alike).
+    // Darker than the surroundings (works on white paper and on a coloured-in face alike), in
+    // the region's box grown by half the threshold's neighbourhood.
     const int side = std::max(box.width, box.height);
     const int block = std::max(11, side / 3) | 1;
+    const cv::Rect roi =
+        cv::Rect(box.x - block / 2, box.y - block / 2, box.width + block, box.height + block) &
+        cv::Rect({0, 0}, a.mask.size());
+    cv::Mat1b gray;
+    cv::cvtColor(a.image(roi), gray, cv::COLOR_BGRA2GRAY);
     cv::Mat1b ink;
-    cv::adaptiveThreshold(gray, ink, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY_INV, block,
-                          12);
-    // Away from the outline: the figure eroded by its outline's width (4% of the region).
+    cv::adaptiveThreshold(gray, ink, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY_INV,
+                          std::min(block, (std::min(roi.width, roi.height) - 1) | 1), 12);
+    // Away from the outline: the region eroded by its outline's width (4% of its size).
     const int e = std::max(2, static_cast<int>(std::lround(0.04 * side)));
     cv::Mat1b inner;
-    cv::erode(area, inner, cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * e + 1, 2 * e + 1}));
-    cv::bitwise_and(ink, inner, out);
+    cv::erode(area(roi), inner,
+              cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * e + 1, 2 * e + 1}));
+    cv::Mat1b marks;
+    cv::bitwise_and(ink, inner, marks);
     // Marks that touch the outline are part of it (a chin line, hair strokes): only pieces wholly
     // inside count.
     cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(out, labels, stats, centroids, 8, CV_32S);
-    cv::Mat1b rim;
-    cv::erode(inner, rim, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-    cv::bitwise_xor(inner, rim, rim);
+    const int n = cv::connectedComponentsWithStats(marks, labels, stats, centroids, 8, CV_32S);
     if (n <= 1) {
         return out;
     }
+    cv::Mat1b rim;
+    cv::erode(inner, rim, cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    cv::bitwise_xor(inner, rim, rim);
     std::vector<std::uint8_t> keep(static_cast<std::size_t>(n), 1);
     keep.front() = 0;
     for (int y = 0; y < rim.rows; ++y) {
@@ -145,9 +158,10 @@ cv::Mat1b innerInk(const Annotation& a, const cv::Mat1b& region) {
             }
         }
     }
-    for (int y = 0; y < out.rows; ++y) {
-        for (int x = 0; x < out.cols; ++x) {
-            out(y, x) = keep[static_cast<std::size_t>(labels.at<int>(y, x))] ? 255 : 0;
+    cv::Mat1b o = out(roi);
+    for (int y = 0; y < o.rows; ++y) {
+        for (int x = 0; x < o.cols; ++x) {
+            o(y, x) = keep[static_cast<std::size_t>(labels.at<int>(y, x))] ? 255 : 0;
         }
     }
     return out;
@@ -189,19 +203,33 @@ Dir footDirection(const cv::Mat1b& mask, glm::dvec2 knee, glm::dvec2 ankle) {
     if (shin < 3.0) {
         return Dir::None;
     }
+    // Everything below happens in a window around the shin and the foot.
+    const double win = 1.5 * shin;
+    const cv::Rect roi =
+        cv::Rect(static_cast<int>(std::floor(std::min(k.x, an.x) - win)),
+                 static_cast<int>(std::floor(std::min(k.y, an.y) - 0.2 * shin)),
+                 static_cast<int>(std::ceil(std::abs(k.x - an.x) + 2 * win)),
+                 static_cast<int>(std::ceil(std::abs(k.y - an.y) + 0.2 * shin + win))) &
+        cv::Rect({0, 0}, mask.size());
+    if (roi.area() == 0) {
+        return Dir::None;
+    }
+    const cv::Point2d o(roi.x, roi.y);
+    const cv::Mat1b m = mask(roi);
+    const cv::Point2d kl = k - o, al = an - o;
     // The leg's width at mid-shin, from the distance to the background.
     cv::Mat1f dt;
-    cv::distanceTransform(mask, dt, cv::DIST_L2, 3);
-    const cv::Point mid = clampPt((k + an) / 2.0, mask.size());
+    cv::distanceTransform(m, dt, cv::DIST_L2, 3);
+    const cv::Point mid = clampPt((kl + al) / 2.0, m.size());
     const double legWidth = std::max(2.0, 2.0 * dt(mid));
     // The foot: the figure below the ankle's height (less a quarter leg width), within reach of
     // the ankle, the piece holding it.
     const double reach = std::max(3.0 * legWidth, 0.9 * shin);
-    cv::Mat1b foot(mask.size(), std::uint8_t{0});
-    const int top = static_cast<int>(std::floor(an.y - 0.25 * legWidth));
-    for (int y = std::max(0, top); y < mask.rows; ++y) {
-        for (int x = 0; x < mask.cols; ++x) {
-            if (mask(y, x) && std::hypot(x - an.x, y - an.y) <= reach) {
+    cv::Mat1b foot(m.size(), std::uint8_t{0});
+    const int top = static_cast<int>(std::floor(al.y - 0.25 * legWidth));
+    for (int y = std::max(0, top); y < m.rows; ++y) {
+        for (int x = 0; x < m.cols; ++x) {
+            if (m(y, x) && std::hypot(x - al.x, y - al.y) <= reach) {
                 foot(y, x) = 255;
             }
         }
@@ -209,7 +237,7 @@ Dir footDirection(const cv::Mat1b& mask, glm::dvec2 knee, glm::dvec2 ankle) {
     if (cv::countNonZero(foot) == 0) {
         return Dir::None;
     }
-    foot = componentAt(foot, clampPt(an, mask.size()));
+    foot = componentAt(foot, clampPt(al, m.size()));
     // Extents either side of the shin's line, measured horizontally at each row.
     const cv::Point2d dir = (an - k) / shin;
     double left = 0, right = 0;
@@ -219,19 +247,32 @@ Dir footDirection(const cv::Mat1b& mask, glm::dvec2 knee, glm::dvec2 ankle) {
                 continue;
             }
             // x of the shin's line at this row.
-            const double lx = std::abs(dir.y) > 1e-6 ? an.x + (y - an.y) * dir.x / dir.y : an.x;
+            const double lx = std::abs(dir.y) > 1e-6 ? al.x + (y - al.y) * dir.x / dir.y : al.x;
             left = std::max(left, lx - x);
             right = std::max(right, x - lx);
         }
     }
+    // And where the foot's mass lies against the line: a round foot under the ankle sits on it.
+    double offset = 0.0;
+    int count = 0;
+    for (int y = 0; y < foot.rows; ++y) {
+        for (int x = 0; x < foot.cols; ++x) {
+            if (foot(y, x)) {
+                const double lx = std::abs(dir.y) > 1e-6 ? al.x + (y - al.y) * dir.x / dir.y : al.x;
+                offset += x - lx;
+                ++count;
+            }
+        }
+    }
+    offset /= std::max(1, count);
     const double diff = right - left;
-    if (std::abs(diff) < 0.6 * legWidth) {
+    if (std::abs(diff) < 0.6 * legWidth || std::abs(offset) < 0.35 * legWidth) {
         return Dir::None;
     }
-    if (right > 1.6 * std::max(left, 0.5) && diff > 0) {
+    if (right > 1.6 * std::max(left, 0.5) && diff > 0 && offset > 0) {
         return Dir::Right;
     }
-    if (left > 1.6 * std::max(right, 0.5) && diff < 0) {
+    if (left > 1.6 * std::max(right, 0.5) && diff < 0 && offset < 0) {
         return Dir::Left;
     }
     return Dir::None;

@@ -740,6 +740,40 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
             while (ankle + 1 < in && cv::norm(path[ankle] - path[0]) < rf) {
                 ++ankle;
             }
+            // A foot drawn sideways makes an L with the shin: the leg's end is then the toe, and
+            // the ankle is the corner: the point of the leg's lower 45% farthest from the chord of
+            // its lower 55%.
+            {
+                double arc = 0.0, total = 0.0;
+                for (std::size_t i = 1; i <= in; ++i) {
+                    total += cv::norm(path[i] - path[i - 1]);
+                }
+                std::size_t end = 0;
+                while (end + 1 <= in && arc < 0.55 * total) {
+                    arc += cv::norm(path[end + 1] - path[end]);
+                    ++end;
+                }
+                const cv::Point2d a = path[0], b = path[end];
+                const double chord = cv::norm(b - a);
+                double far = 0.0, along = 0.0;
+                std::size_t corner = 0;
+                for (std::size_t i = 0; i <= end; ++i) {
+                    along += i > 0 ? cv::norm(path[i] - path[i - 1]) : 0.0;
+                    if (along > 0.45 * total) {
+                        break;  // the knee's side of the leg
+                    }
+                    const cv::Point2d v = path[i] - a;
+                    const double d =
+                        chord > 0 ? std::abs(v.x * (b - a).y - v.y * (b - a).x) / chord : 0.0;
+                    if (d > far) {
+                        far = d;
+                        corner = i;
+                    }
+                }
+                if (chord > 0 && far > 0.18 * chord && corner > ankle) {
+                    ankle = corner;
+                }
+            }
             foot[q] = path[ankle];
             knee[q] =
                 bend(std::vector<cv::Point2d>(path.begin() + static_cast<std::ptrdiff_t>(ankle),

@@ -43,7 +43,10 @@ Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions
     auto t = start;
 
     // --- the page --------------------------------------------------------------------------
-    auto page = image::findPage(image, o.page);
+    // One area-averaged copy of at most 1280 px serves the page search and the working page;
+    // only the drawing is cut from the full frame.
+    const image::Preview preview = image::makePreview(image, 1280);
+    auto page = image::findPage(image, preview, o.page);
     if (!page) {
         return tl::unexpected(page.error());
     }
@@ -55,7 +58,8 @@ Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions
 
     const double workScale = std::min(
         1.0, o.workSide / static_cast<double>(std::max(page->size.width, page->size.height)));
-    const cv::Mat3b work = image::rectify(image, *page, workScale);
+    const cv::Mat3b work =
+        image::rectify(preview.image, image::inPreview(*page, preview), workScale);
     cv::Mat1b paper;
     cv::resize(page->paper, paper, work.size(), 0, 0, cv::INTER_NEAREST);
     u.ms.rectify = msSince(t);

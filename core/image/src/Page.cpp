@@ -216,6 +216,28 @@ std::optional<std::array<cv::Point2d, 4>> edgeQuad(const cv::Mat3b& lab, cv::Siz
         if (b[0] < -999 || (dl < 8.0 && dc < 8.0)) {
             continue;
         }
+        // A sheet's edges are straight edges along their whole length; the hull of a drawn
+        // figure crosses empty paper.
+        cv::Mat1b near;
+        cv::dilate(edges, near, cv::getStructuringElement(cv::MORPH_RECT, {5, 5}));
+        bool straight = true;
+        for (std::size_t e = 0; e < 4 && straight; ++e) {
+            const cv::Point2d p0 = (*q)[e], p1 = (*q)[(e + 1) % 4];
+            const int steps = std::max(8, static_cast<int>(cv::norm(p1 - p0) / 2.0));
+            int on = 0;
+            for (int i = 0; i <= steps; ++i) {
+                const cv::Point2d pt = p0 + (p1 - p0) * (static_cast<double>(i) / steps);
+                const cv::Point ip(static_cast<int>(std::lround(pt.x)),
+                                   static_cast<int>(std::lround(pt.y)));
+                on += near(std::clamp(ip.y, 0, near.rows - 1), std::clamp(ip.x, 0, near.cols - 1))
+                          ? 1
+                          : 0;
+            }
+            straight = on >= 0.7 * (steps + 1);
+        }
+        if (!straight) {
+            continue;
+        }
         best = q;
         bestArea = area;
     }
@@ -236,8 +258,21 @@ cv::Mat3b rectify(const cv::Mat3b& image, const Page& page, double scale, cv::Re
         roi = cv::Rect({0, 0}, full);
     }
     // Downsample the source with area averaging to about twice the output's resolution first:
-    // bilinear warping alone would skip thin lines when shrinking more than 2x.
-    const double f = std::min(1.0, 2.0 * scale);
+    // bilinear warping alone would skip thin lines when shrinking more than 2x. The source's
+    // px per page px at the page's centre (the homography's local scale) tells how much.
+    double mag = 1.0;
+    {
+        const cv::Matx33d& h = page.pageToImage;
+        const cv::Point2d c(page.size.width / 2.0, page.size.height / 2.0);
+        const auto map = [&](cv::Point2d p) {
+            const cv::Vec3d v = h * cv::Vec3d(p.x, p.y, 1.0);
+            return cv::Point2d(v[0] / v[2], v[1] / v[2]);
+        };
+        const cv::Point2d o = map(c), dx = map(c + cv::Point2d(1, 0)) - o,
+                          dy = map(c + cv::Point2d(0, 1)) - o;
+        mag = std::sqrt(std::abs(dx.x * dy.y - dx.y * dy.x));
+    }
+    const double f = std::min(1.0, 2.0 * scale / std::max(mag, 1e-9));
     cv::Mat3b src = image;
     cv::Matx33d toSrc = rectifiedToImage(page, scale, roi);
     if (f < 0.999) {
@@ -271,26 +306,58 @@ cv::Mat3b rectify(const cv::Mat3b& image, const Page& page, double scale, cv::Re
     return out;
 }
 
+Preview makePreview(const cv::Mat3b& image, int side) {
+    Preview p;
+    const double k = std::max(image.cols, image.rows) / static_cast<double>(std::max(1, side));
+    if (k <= 1.0) {
+        p.image = image;
+        return p;
+    }
+    const cv::Size size(std::max(1, static_cast<int>(std::lround(image.cols / k))),
+                        std::max(1, static_cast<int>(std::lround(image.rows / k))));
+    cv::resize(image, p.image, size, 0, 0, cv::INTER_AREA);
+    p.scale = size.width / static_cast<double>(image.cols);
+    return p;
+}
+
+Page inPreview(const Page& page, const Preview& preview) {
+    Page p = page;
+    const cv::Matx33d s(preview.scale, 0, 0, 0, preview.scale, 0, 0, 0, 1);
+    p.pageToImage = s * page.pageToImage;
+    for (auto& c : p.corners) {
+        c *= preview.scale;
+    }
+    return p;
+}
+
 Result<Page> findPage(const cv::Mat3b& image, const PageOptions& options) {
     if (image.empty()) {
         return fail(Errc::BadImage, "the image is empty");
     }
+    return findPage(image, makePreview(image, 1280), options);
+}
+
+Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const PageOptions& options) {
+    if (image.empty() || preview.image.empty()) {
+        return fail(Errc::BadImage, "the image is empty");
+    }
 #ifdef PUPPET_HAVE_ARUCO
     if (options.useTemplate) {
-        if (auto t = findTemplate(image)) {
+        if (auto t = findTemplate(image, preview.image, preview.scale)) {
             return *t;
         }
     }
 #endif
-    const double k = std::max(image.cols, image.rows) / static_cast<double>(options.analysisSide);
+    const cv::Mat3b& src = preview.image;
+    const double k = std::max(src.cols, src.rows) / static_cast<double>(options.analysisSide);
     cv::Mat3b small;
     if (k > 1.0) {
-        cv::resize(image, small,
-                   cv::Size(std::max(1, static_cast<int>(std::lround(image.cols / k))),
-                            std::max(1, static_cast<int>(std::lround(image.rows / k)))),
+        cv::resize(src, small,
+                   cv::Size(std::max(1, static_cast<int>(std::lround(src.cols / k))),
+                            std::max(1, static_cast<int>(std::lround(src.rows / k)))),
                    0, 0, cv::INTER_AREA);
     } else {
-        small = image;
+        small = src;
     }
     const double sx = image.cols / static_cast<double>(small.cols);
     const double sy = image.rows / static_cast<double>(small.rows);

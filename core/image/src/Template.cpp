@@ -81,16 +81,20 @@ cv::Mat1b renderTemplate(const TemplateLayout& layout, double dpi) {
 std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout) {
     // Detect on a copy of at most 1280 px (fast), then refine the corners at full resolution.
     const double k = std::max(1.0, std::max(image.cols, image.rows) / 1280.0);
-    cv::Mat gray;
-    {
-        cv::Mat3b small;
-        if (k > 1.0) {
-            cv::resize(image, small, cv::Size(), 1.0 / k, 1.0 / k, cv::INTER_AREA);
-        } else {
-            small = image;
-        }
-        cv::cvtColor(small, gray, cv::COLOR_BGR2GRAY);
+    cv::Mat3b small;
+    if (k > 1.0) {
+        cv::resize(image, small, cv::Size(), 1.0 / k, 1.0 / k, cv::INTER_AREA);
+    } else {
+        small = image;
     }
+    return findTemplate(image, small, 1.0 / k, layout);
+}
+
+std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
+                                 double previewScale, const TemplateLayout& layout) {
+    const double k = 1.0 / previewScale;  // input px per preview px
+    cv::Mat gray;
+    cv::cvtColor(preview, gray, cv::COLOR_BGR2GRAY);
     std::vector<std::vector<cv::Point2f>> corners, rejected;
     std::vector<int> ids;
     auto params = cv::aruco::DetectorParameters::create();

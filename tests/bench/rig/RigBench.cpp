@@ -15,6 +15,7 @@
 #include <puppet/rig/RigFile.hpp>
 #include <puppet/testing/TestData.hpp>
 
+#include "../../deform/GridMesh.hpp"
 #include "../../rig/SyntheticFigure.hpp"
 
 namespace {
@@ -137,5 +138,74 @@ BENCHMARK(BM_ArapSolveChar1)
     ->Arg(static_cast<int>(deform::ArapStep::Similarity))
     ->Arg(static_cast<int>(deform::ArapStep::Laplacian))
     ->Unit(benchmark::kMicrosecond);
+
+// Spec D5 on char1's mesh (reported; expected: two-step <= step 1 only <= naive Laplacian, in
+// rigidity energy and in flipped triangles): poses with limb rotations of 30 to 90 degrees.
+void BM_ArapD5Char1(benchmark::State& state) {
+    const auto* a = char1();
+    if (!a) {
+        state.SkipWithError("test data animated-drawings/characters/char1 not found");
+        return;
+    }
+    auto r = rig::build(*a);
+    if (!r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    const auto& view = r->views[0];
+    const auto& var = view.variants[0];
+    deform::testing::TestMesh mesh{var.mesh.rest, var.mesh.triangles, var.handleVertices, r->heightPx};
+    auto rotate = [](glm::dvec2 p, glm::dvec2 c, double ang) {
+        const glm::dvec2 d = p - c;
+        return c + glm::dvec2(std::cos(ang) * d.x - std::sin(ang) * d.y,
+                              std::sin(ang) * d.x + std::cos(ang) * d.y);
+    };
+    double energy[3] = {0, 0, 0};
+    double flips[3] = {0, 0, 0};
+    const deform::ArapStep steps[3] = {deform::ArapStep::Full, deform::ArapStep::Similarity,
+                                       deform::ArapStep::Laplacian};
+    deform::ArapScratch scratch;
+    scratch.reserveFor(var.arap);
+    std::vector<glm::dvec2> out(var.mesh.rest.size());
+    int poses = 0;
+    for (auto _ : state) {
+        for (double deg : {30.0, 50.0, 70.0, 90.0}) {
+            const double ang = deg * 3.14159265358979 / 180;
+            auto j = view.joints;
+            for (std::size_t limb = 0; limb < view.limbs.size(); ++limb) {
+                const auto& chain = view.limbs[limb];
+                const auto k0 = static_cast<std::size_t>(index(chain[0]));
+                const auto k1 = static_cast<std::size_t>(index(chain[1]));
+                const auto k2 = static_cast<std::size_t>(index(chain[2]));
+                const double s = limb % 2 == 0 ? 1 : -1;
+                j[k1] = rotate(j[k1], j[k0], s * ang);
+                j[k2] = rotate(rotate(j[k2], j[k0], s * ang), j[k1], s * ang);
+            }
+            const auto neck = static_cast<std::size_t>(index(Joint::Neck));
+            j[neck] = rotate(j[neck], j[static_cast<std::size_t>(index(Joint::Torso))], 0.5 * ang);
+            std::vector<glm::dvec2> targets;
+            for (auto hj : var.handleJoint) {
+                targets.push_back(j[static_cast<std::size_t>(hj)]);
+            }
+            for (int k = 0; k < 3; ++k) {
+                if (!deform::solve(var.arap, targets, scratch, out, steps[k])) {
+                    state.SkipWithError("solve failed");
+                    return;
+                }
+                const auto d = deform::testing::distortion(mesh, out);
+                energy[k] += d.rigidEnergy;
+                flips[k] += d.flipped;
+            }
+            ++poses;
+        }
+    }
+    state.counters["E_two_step"] = energy[0] / poses;
+    state.counters["E_step1"] = energy[1] / poses;
+    state.counters["E_laplacian"] = energy[2] / poses;
+    state.counters["flips_two_step"] = flips[0] / poses;
+    state.counters["flips_step1"] = flips[1] / poses;
+    state.counters["flips_laplacian"] = flips[2] / poses;
+}
+BENCHMARK(BM_ArapD5Char1)->Iterations(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -40,8 +40,24 @@ struct PageOptions {
     bool useTemplate = true;  // look for the template's ArUco markers first (when built in)
 };
 
-// Errors: BadImage "no page" when no paper-like region covers at least 15% of the frame.
+// A copy of a frame at most `side` px on its longer side (area averaging), made once and shared
+// by the stages that do not need full resolution.
+struct Preview {
+    cv::Mat3b image;
+    double scale = 1.0;  // preview px per input px (<= 1)
+};
+Preview makePreview(const cv::Mat3b& image, int side);
+
+// Errors: BadImage "no page" when no paper-like region covers at least 15% of the frame,
+// "too dark" when the frame is.
 Result<Page> findPage(const cv::Mat3b& image, const PageOptions& options = {});
+// The same with a preview of `image` already made: the search runs on it, only the template's
+// corners are refined at full resolution.
+Result<Page> findPage(const cv::Mat3b& image, const Preview& preview,
+                      const PageOptions& options = {});
+
+// The page as seen in the preview: pageToImage maps page px to preview px (same page size).
+Page inPreview(const Page& page, const Preview& preview);
 
 // The page at `scale` x its rectified size (scale <= 1 downsamples with area averaging first,
 // so thin pencil lines survive): out(x, y) = image(pageToImage * (x / scale, y / scale)).

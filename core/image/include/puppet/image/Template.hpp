@@ -38,5 +38,9 @@ cv::Mat1b renderTemplate(const TemplateLayout& layout, double dpi);
 // The page registered by at least three of the four markers, or nothing. The rectified page
 // has the sheet's proportions at about the photo's resolution; `paper` excludes the markers.
 std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout = {});
+// The same, detecting on `preview` (image scaled by `previewScale` <= 1) and refining the
+// corners on `image`.
+std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
+                                 double previewScale, const TemplateLayout& layout = {});
 
 }  // namespace puppet::image
