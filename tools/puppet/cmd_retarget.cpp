@@ -107,8 +107,8 @@ int runRetarget(int argc, char** argv) {
     loadOptions.factorize = false;  // retargeting needs no ARAP data
     const auto rig = rig::load(rigPath, loadOptions);
     if (!rig) {
-        std::fprintf(stderr, "puppet retarget: %s: %s\n", rigPath.c_str(),
-                     rig.error().message.c_str());
+        std::fprintf(stderr, "puppet retarget: %s\n",
+                     rig.error().message.c_str());  // names the file
         return cli::kExitBadInput;
     }
     const auto figure = scene::figureFromRig(*rig);
@@ -119,8 +119,10 @@ int runRetarget(int argc, char** argv) {
     }
     const auto clip = loadMotion(clipPath);
     if (!clip) {
-        std::fprintf(stderr, "puppet retarget: %s: %s\n", clipPath.c_str(),
-                     clip.error().message.c_str());
+        const std::string& msg = clip.error().message;
+        const bool named = msg.find(clipPath) != std::string::npos;
+        std::fprintf(stderr, "puppet retarget: %s%s%s\n", named ? "" : clipPath.c_str(),
+                     named ? "" : ": ", msg.c_str());
         return clip.error().code == Errc::Unsupported ? cli::kExitUsage : cli::kExitBadInput;
     }
     const auto binding = retarget::bindClip(*clip);
