@@ -323,7 +323,7 @@ Result<SkeletonMap> mapByTopology(const Bvh& bvh, const PoseSamples& poses) {
             *few == *many ? std::to_string(*few)
                           : "from " + std::to_string(*few) + " to " + std::to_string(*many);
         return fail(Errc::NotFound,
-                    "no head, two arms and two legs found: the hierarchy has " + ends +
+                    "no head, two arms and two legs found: the hierarchy has " + count +
                         " limb ends, never a head and two hands on one spine plus two feet");
     }
     const int hips = tree.lca(feet[0], feet[1]);
