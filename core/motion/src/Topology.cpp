@@ -319,7 +319,7 @@ Result<SkeletonMap> mapByTopology(const Bvh& bvh, const PoseSamples& poses) {
     }
     if (torso < 0) {
         const auto [few, many] = std::minmax_element(seen.begin(), seen.end());
-        const std::string ends =
+        const std::string count =
             *few == *many ? std::to_string(*few)
                           : "from " + std::to_string(*few) + " to " + std::to_string(*many);
         return fail(Errc::NotFound,
