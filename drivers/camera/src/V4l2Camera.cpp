@@ -9,6 +9,7 @@
 #include <stdexcept>
 #include <sys/ioctl.h>
 #include <sys/mman.h>
+#include <tuple>
 #include <unistd.h>
 #include <utility>
 
@@ -319,6 +320,8 @@ Status V4l2Camera::openDevice() {
                 closeDevice();
                 continue;
             }
+            // Adopted only if it negotiates: a reconnect looks for the camera we had.
+            auto previous = std::tuple(path_, card_, bus_, driver_);
             path_ = path;
             card_ = card;
             bus_ = bus;
@@ -327,6 +330,7 @@ Status V4l2Camera::openDevice() {
                 if (pass == 2) {
                     why += "; " + path + ": " + s.error().message;
                 }
+                std::tie(path_, card_, bus_, driver_) = std::move(previous);
                 closeDevice();
                 continue;
             }
