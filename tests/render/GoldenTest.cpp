@@ -8,6 +8,7 @@
 // failing run writes into the build tree's tests/render folder.
 
 #include <cmath>
+#include <cstdlib>
 #include <memory>
 #include <set>
 #include <vector>
@@ -166,7 +167,8 @@ protected:
             co.start = shot.starts[i];
             cast.push_back(std::make_unique<scene::Character>(*demo_->model, co));
             cast.back()->play(shot.raise ? raised_ : clip_, shot.raise ? raisedBinding_ : binding_);
-            tags_.push_back(std::make_unique<Tagged>(*cast.back(), static_cast<std::uint32_t>(i + 1)));
+            tags_.push_back(
+                std::make_unique<Tagged>(*cast.back(), static_cast<std::uint32_t>(i + 1)));
             stage_->add(*tags_.back());
         }
         DrawList list;
@@ -225,7 +227,8 @@ TEST_F(GoldenCharacter, LeftAndRightViews) {
         Dir view;
         const char* golden;
     };
-    for (const View v : {View{60, Dir::Left, "character_left"}, View{-60, Dir::Right, "character_right"}}) {
+    for (const View v :
+         {View{60, Dir::Left, "character_left"}, View{-60, Dir::Right, "character_right"}}) {
         std::vector<std::unique_ptr<scene::Character>> cast;
         const DrawList list = frame({v.yaw}, cast);
         EXPECT_EQ(cast[0]->frame().view, v.view) << v.golden;
@@ -240,7 +243,8 @@ TEST_F(GoldenCharacter, LeftAndRightViews) {
             return p == kEyeDL || p == kEyeDR || p == kPupilDL || p == kPupilDR;
         });
         const auto body = pixelsWhere(ids, [](std::uint32_t id) {
-            return (id & 0xfffffu) == scene::kBodyId + static_cast<std::uint32_t>(retarget::Group::Trunk);
+            return (id & 0xfffffu) ==
+                   scene::kBodyId + static_cast<std::uint32_t>(retarget::Group::Trunk);
         });
         ASSERT_FALSE(eyes.empty());
         ASSERT_FALSE(body.empty());
@@ -285,24 +289,38 @@ TEST_F(GoldenCharacter, LimbSwapKeepsTheRaisedArmOnItsScreenSide) {
             EXPECT_TRUE(matchesGolden("limb_swap_back", c.image()));
         }
         ASSERT_TRUE(ids.draw(list, render::Shading::Ids));
-        const auto all = pixelsWhere(ids, [](std::uint32_t id) { return id != 0; });
-        ASSERT_FALSE(all.empty());
-        // The highest pixels of the character belong to the raised hand.
-        int top = H, cx = 0, n = 0;
-        for (const auto& [x, y] : all) {
-            top = std::min(top, y);
-        }
-        for (const auto& [x, y] : all) {
-            if (y < top + 6) {
-                cx += x;
-                ++n;
+        // The raised arm's group reaches highest; it must be on the raised side of the trunk.
+        auto group = [&](retarget::Group g) {
+            return pixelsWhere(ids, [g](std::uint32_t id) {
+                return (id & 0xfffffu) == scene::kBodyId + static_cast<std::uint32_t>(g);
+            });
+        };
+        auto top = [](const std::vector<std::pair<int, int>>& px) {
+            int t = H;
+            for (const auto& p : px) {
+                t = std::min(t, p.second);
             }
-        }
-        const double handX = static_cast<double>(cx) / n;
+            return t;
+        };
+        auto meanX = [](const std::vector<std::pair<int, int>>& px) {
+            double m = 0;
+            for (const auto& p : px) {
+                m += p.first;
+            }
+            return px.empty() ? 0.0 : m / static_cast<double>(px.size());
+        };
+        const auto dl = group(retarget::Group::ArmDL), dr = group(retarget::Group::ArmDR);
+        const auto trunk = group(retarget::Group::Trunk);
+        ASSERT_FALSE(dl.empty());
+        ASSERT_FALSE(dr.empty());
+        const bool drRaised = top(dr) < top(dl) - 10;
+        const bool dlRaised = top(dl) < top(dr) - 10;
         if (yaw == 0.0) {
-            EXPECT_GT(handX, W * 0.55) << "front: the raised arm is on screen-right";
+            EXPECT_TRUE(drRaised) << "front: the drawing-right arm is the raised one";
+            EXPECT_GT(meanX(dr), meanX(trunk)) << "and it is on screen-right";
         } else {
-            EXPECT_LT(handX, W * 0.45) << "back: the raised arm is on screen-left (swapped)";
+            EXPECT_TRUE(dlRaised) << "back: swapped, the drawing-left arm is raised";
+            EXPECT_LT(meanX(dl), meanX(trunk)) << "and it is on screen-left";
         }
     }
 }
@@ -312,7 +330,7 @@ TEST_F(GoldenCharacter, EnclosedPartIsClippedAtItsParentsEdge) {
     PUPPET_REQUIRE_CANVAS(ids, canvas(0));
     // Nearly in profile the eyes slide to the edge of the head and would leave it.
     std::vector<std::unique_ptr<scene::Character>> cast;
-    const DrawList list = frame({84}, cast);
+    const DrawList list = frame({80}, cast);
     ASSERT_FALSE(cast[0]->frame().back);
     ASSERT_TRUE(c.draw(list));
     EXPECT_TRUE(matchesGolden("enclosed_clip", c.image()));
@@ -336,8 +354,8 @@ TEST_F(GoldenCharacter, EnclosedPartIsClippedAtItsParentsEdge) {
     const auto clipped = eyePixels(ids);
     ASSERT_FALSE(clipped.empty());
     for (const auto& p : clipped) {
-        EXPECT_TRUE(figure.count(p)) << "eye pixel outside the character at " << p.first << ","
-                                     << p.second;
+        EXPECT_TRUE(figure.count(p))
+            << "eye pixel outside the character at " << p.first << "," << p.second;
     }
     // Without the stencil test the same eyes do stick out: the clip is doing the work.
     DrawList unclipped = list;
@@ -349,6 +367,9 @@ TEST_F(GoldenCharacter, EnclosedPartIsClippedAtItsParentsEdge) {
     for (const auto& p : eyePixels(ids)) {
         outside += figure.count(p) ? 0 : 1;
     }
+    if (std::getenv("PUPPET_DEBUG_GOLDEN") != nullptr) {
+        (void)writePng("enclosed_unclipped_ids.png", ids.image());
+    }
     EXPECT_GT(outside, 5) << "this view must push an eye past the head's edge";
 }
 
@@ -356,9 +377,9 @@ TEST_F(GoldenCharacter, TwoCharactersOverlapInDepthOrder) {
     PUPPET_REQUIRE_CANVAS(c, canvas(4));
     PUPPET_REQUIRE_CANVAS(ids, canvas(0));
     std::vector<std::unique_ptr<scene::Character>> cast;
-    Shot shot{20};
+    Shot shot{10};
     shot.floor = true;
-    shot.starts = {glm::dvec3(-0.15, 0, 0.4), glm::dvec3(0.3, 0, -0.6)};  // 1 near, 2 far
+    shot.starts = {glm::dvec3(0.1, 0, 0.4), glm::dvec3(-0.38, 0, -0.5)};  // 1 near, 2 far
     const DrawList list = frame(shot, cast);
     ASSERT_TRUE(c.draw(list));
     EXPECT_TRUE(matchesGolden("two_characters", c.image()));

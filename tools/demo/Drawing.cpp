@@ -44,17 +44,29 @@ const cv::Vec3d kButton{250, 214, 60};
 }  // namespace
 
 cv::Mat3b drawPage(int width, std::uint32_t seed) {
+    return drawFigure(width, seed).page;
+}
+
+DemoFigure drawFigure(int width, std::uint32_t seed) {
     const Layout L{width / 1131.0};
     const cv::Size size(width, static_cast<int>(std::lround(1600 * L.s)));
+    DemoFigure fig;
+    fig.figure = cv::Mat1b(size, 0);
+    fig.mouth = cv::Mat1b(size, 0);
+    fig.nose = cv::Mat1b(size, 0);
     Paper paper = makePaper(size, seed);
     Brush brush(paper, seed * 2654435761u + 1);
     Rng rng(seed + 99);
     const double line = L(9);
 
+    bool collecting = true;  // shapes belong to the figure until the sun
     // Each shape paints over what lies behind it, then is coloured in with crayon.
     auto shape = [&](const std::vector<P>& outline, cv::Vec3d fill, double angle, double spacing,
                      double crayonWidth, Medium medium = Medium::Crayon, bool zigzag = true) {
         const cv::Mat1b mask = fillMask(size, outline);
+        if (collecting) {
+            fig.figure |= mask;
+        }
         brush.erase(mask);
         Ink ink = crayon(fill, L(crayonWidth));
         if (medium == Medium::Marker) {
@@ -153,16 +165,20 @@ cv::Mat3b drawPage(int width, std::uint32_t seed) {
     for (int side : {-1, 1}) {
         const P c = L(566 + side * 56, 420);
         const auto white = wobblyEllipse(c, L(27), L(31), 0, 0.04, rng, 28);
+        const std::size_t e = side < 0 ? 0 : 1;
+        fig.eyes[e] = fillMask(size, white);
         shape(white, {255, 255, 255}, 0.2, 3, 4);
         outline(white, true, 6, 1.0);
         const auto pupil = wobblyEllipse(c + L(-side * 3, 7), L(14), L(15), 0, 0.05, rng, 20);
-        brush.fill(fillMask(size, pupil), marker({30, 26, 40}, L(6)));
+        fig.pupils[e] = fillMask(size, pupil);
+        brush.fill(fig.pupils[e], marker({30, 26, 40}, L(6)));
         const auto glint = wobblyEllipse(c + L(-side * 3 - 5, 1), L(4.5), L(4.5), 0, 0.0, rng, 10);
         brush.erase(fillMask(size, glint));
         const auto cheek = wobblyEllipse(L(566 + side * 100, 492), L(30), L(20), 0, 0.08, rng, 24);
         shape(cheek, kCheek, 0.6 * side, 5, 7);
     }
-    outline({L(572, 440), L(562, 470), L(556, 484), L(574, 488)}, false, 6, 1.0);
+    const std::vector<P> noseLine = {L(572, 440), L(562, 470), L(556, 484), L(574, 488)};
+    outline(noseLine, false, 6, 1.0);
     std::vector<P> mouth;
     for (int i = 0; i <= 12; ++i) {  // a wide grin: both lips curve up at the corners
         const double t = i / 12.0;
@@ -174,6 +190,31 @@ cv::Mat3b drawPage(int width, std::uint32_t seed) {
     }
     shape(mouth, kMouth, 0.2, 4, 6);
     outline(mouth, true, 7, 1.2);
+    // Part masks take their outlines (half a line each side).
+    {
+        const int k = 2 * static_cast<int>(std::lround(L(3.5))) + 1;
+        const cv::Mat se = cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k});
+        for (auto& m : fig.eyes) {
+            cv::dilate(m, m, se);
+        }
+        cv::dilate(fillMask(size, mouth), fig.mouth, se);
+        std::vector<cv::Point> pts;
+        for (const P& p : noseLine) {
+            pts.emplace_back(static_cast<int>(std::lround(p.x)),
+                             static_cast<int>(std::lround(p.y)));
+        }
+        cv::polylines(fig.nose, pts, false, 255, static_cast<int>(std::lround(L(10))), cv::LINE_8);
+    }
+    // The silhouette: every shape so far, grown by half an outline.
+    const cv::Mat1b shapes = fig.figure.clone();
+    {
+        const int k = 2 * static_cast<int>(std::lround(L(5))) + 1;
+        cv::dilate(shapes, fig.figure, cv::getStructuringElement(cv::MORPH_ELLIPSE, {k, k}));
+        cv::Mat1b above(size, 0);
+        above(cv::Rect(0, 0, size.width, static_cast<int>(std::lround(L(576))))).setTo(255);
+        fig.head = fig.figure & above;
+        collecting = false;
+    }
     // The sun in the corner (another mark on the page: the figure is the big one).
     const auto sun = wobblyEllipse(L(966, 176), L(64), L(62), 0, 0.05, rng, 36);
     shape(sun, kSun, 0.6, 5, 8);
@@ -200,7 +241,19 @@ cv::Mat3b drawPage(int width, std::uint32_t seed) {
     letter(nx + 84, {{0.22, 0.62}, {0.8, 0.6}});
     (void)line;
 
-    cv::Mat3b out(size);
+    // Joints as the predecessor annotates them (the figure's own left is on the drawing's right).
+    const double joints[16][2] = {
+        {566, 985}, {566, 985},  {566, 700},  {566, 588},  // root, hip, torso, neck
+        {486, 642}, {372, 742},  {300, 862},               // right shoulder, elbow, hand
+        {646, 642}, {760, 742},  {832, 862},               // left shoulder, elbow, hand
+        {508, 985}, {500, 1120}, {494, 1248},              // right hip, knee, foot
+        {624, 985}, {632, 1120}, {638, 1248}};             // left hip, knee, foot
+    for (std::size_t j = 0; j < 16; ++j) {
+        fig.joints[j] = L(joints[j][0], joints[j][1]);
+    }
+
+    cv::Mat3b& out = fig.page;
+    out.create(size);
     for (int y = 0; y < size.height; ++y) {
         for (int x = 0; x < size.width; ++x) {
             const cv::Vec3f c = paper.color(y, x);
@@ -209,7 +262,7 @@ cv::Mat3b drawPage(int width, std::uint32_t seed) {
                                   cv::saturate_cast<std::uint8_t>(c[2] * 255.0f));
         }
     }
-    return out;
+    return fig;
 }
 
 cv::Mat3b photograph(const cv::Mat3b& page, cv::Size photo, std::uint32_t seed) {

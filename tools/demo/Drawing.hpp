@@ -4,11 +4,26 @@
 // with marker and crayon, and a "photo" of that page lying on a table, as the kiosk's camera
 // would see it.
 
+#include <array>
 #include <cstdint>
 
 #include <opencv2/core.hpp>
 
 namespace puppet::demo {
+
+// The drawing with what we know about it because we drew it: the figure's silhouette, its
+// head, the face parts and the 16 joints (in puppet::Joint order), all in page px (y down).
+// Tests build exact annotations from it; nothing in the product reads these.
+struct DemoFigure {
+    cv::Mat3b page;                         // 8-bit BGR, A4 proportions
+    cv::Mat1b figure;                       // 255 inside the silhouette (outlines included)
+    cv::Mat1b head;                         // the figure above the neck (head, hair, curls)
+    std::array<cv::Mat1b, 2> eyes, pupils;  // drawing-left first
+    cv::Mat1b mouth, nose;
+    std::array<cv::Point2d, 16> joints{};
+};
+
+DemoFigure drawFigure(int width, std::uint32_t seed);
 
 // The page, flat (a scan): 8-bit BGR, `width` px wide, A4 proportions.
 cv::Mat3b drawPage(int width, std::uint32_t seed);

@@ -55,7 +55,14 @@ annotation::Annotation demoAnnotation() {
         return p;
     };
     using annotation::ParentKind;
-    a.parts = {part(kEyeDL, kHeadSegment, ParentKind::Segment, "eye", fig.eyes[0], true),
+    // The drawing-left eye looks far to the side in the left view (anchor-relative keyview
+    // transform, drawing px): nearly in profile it leaves the head, and its enclosure clips it.
+    annotation::Part eyeDL =
+        part(kEyeDL, kHeadSegment, ParentKind::Segment, "eye", fig.eyes[0], true);
+    glm::dmat3 lookLeft(1.0);
+    lookLeft[2] = glm::dvec3(-72.0, 0.0, 1.0);
+    eyeDL.transformLeft = lookLeft;
+    a.parts = {eyeDL,
                part(kEyeDR, kHeadSegment, ParentKind::Segment, "eye", fig.eyes[1], true),
                part(kPupilDL, kEyeDL, ParentKind::Part, "pupil", fig.pupils[0], true),
                part(kPupilDR, kEyeDR, ParentKind::Part, "pupil", fig.pupils[1], true),
@@ -100,7 +107,9 @@ Result<const DemoRig*> demoRig() {
 motion::Clip standingClip(bool raiseLeftArm) {
     // World metres, +Y up, facing +Z: the figure's own left is +X.
     std::array<glm::vec3, motion::kClipPoints> p{};
-    auto at = [&](Joint j) -> glm::vec3& { return p[static_cast<std::size_t>(j)]; };
+    auto at = [&](Joint j) -> glm::vec3& {
+        return p[static_cast<std::size_t>(j)];
+    };
     at(Joint::Root) = {0, 0.95f, 0};
     at(Joint::Hip) = {0, 0.95f, 0};
     at(Joint::Torso) = {0, 1.25f, 0};
