@@ -338,12 +338,13 @@ Status Character::appendTo(DrawList& out, const glm::mat4& viewProjection) const
                     refTexture = out.addTexture(model_->texture(ancestor->texture));
                     pushQuad(parts_[static_cast<std::size_t>(layer.maskedAncestor)]);
                 } else {
-                    const auto it = std::lower_bound(o.segmentIds.begin(), o.segmentIds.end(),
+                    // A segment reference covers its child segments (Rig::segmentWithin).
+                    const auto it = std::lower_bound(o.enclosureIds.begin(), o.enclosureIds.end(),
                                                      layer.enclosingSegment);
-                    if (layer.enclosingSegment >= 0 && it != o.segmentIds.end() &&
+                    if (layer.enclosingSegment >= 0 && it != o.enclosureIds.end() &&
                         *it == layer.enclosingSegment) {
-                        pushTriangles(o.segmentTriangles[static_cast<std::size_t>(
-                            it - o.segmentIds.begin())]);
+                        pushTriangles(o.enclosureTriangles[static_cast<std::size_t>(
+                            it - o.enclosureIds.begin())]);
                     } else {
                         pushTriangles(order);
                     }

@@ -63,7 +63,7 @@ Status validateVariant(const rig::Rig& rig, const rig::Variant& v, std::size_t v
     return {};
 }
 
-VariantOrder makeOrder(const rig::View& view, const rig::Variant& v) {
+VariantOrder makeOrder(const rig::Rig& rig, const rig::View& view, const rig::Variant& v) {
     using retarget::Group;
     const rig::Mesh& m = v.mesh;
     const std::size_t nF = m.triangles.size();
@@ -150,6 +150,22 @@ VariantOrder makeOrder(const rig::View& view, const rig::Variant& v) {
         }
         o.segmentTriangles[pos].push_back(t);
     }
+    for (const rig::PartLayer& p : view.parts) {
+        if (p.enclosed && p.maskedAncestor < 0 && p.enclosingSegment >= 0 &&
+            !std::binary_search(o.enclosureIds.begin(), o.enclosureIds.end(), p.enclosingSegment)) {
+            const auto it =
+                std::lower_bound(o.enclosureIds.begin(), o.enclosureIds.end(), p.enclosingSegment);
+            std::vector<std::uint32_t> tris;
+            for (std::uint32_t t = 0; t < nF; ++t) {
+                if (rig.segmentWithin(m.triSeg[t], p.enclosingSegment)) {
+                    tris.push_back(t);
+                }
+            }
+            o.enclosureTriangles.insert(
+                o.enclosureTriangles.begin() + (it - o.enclosureIds.begin()), std::move(tris));
+            o.enclosureIds.insert(it, p.enclosingSegment);
+        }
+    }
     return o;
 }
 
@@ -207,7 +223,7 @@ Result<CharacterModel> CharacterModel::create(const rig::Rig& rig) {
             model.maxVertices_ = std::max(model.maxVertices_, v.mesh.rest.size());
             model.maxTriangles_ = std::max(model.maxTriangles_, v.mesh.triangles.size());
             model.maxHandles_ = std::max(model.maxHandles_, v.handleVertices.size());
-            model.orders_[vi].push_back(makeOrder(view, v));
+            model.orders_[vi].push_back(makeOrder(rig, view, v));
         }
         for (std::size_t k = 0; k < view.parts.size(); ++k) {
             const rig::PartLayer& p = view.parts[k];

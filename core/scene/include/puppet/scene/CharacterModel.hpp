@@ -38,10 +38,13 @@ struct VariantOrder {
     std::array<std::vector<std::uint32_t>, kLimbCount> proximal, distal;
     std::vector<std::uint8_t> triGroup;  // #F: retarget::Group of each triangle
     TriangleGrid grid;
-    // Triangles per silhouette segment id (sorted ids; enclosure references and the attach
-    // fallback of spec 3.9).
+    // Triangles per silhouette segment id (sorted ids; the attach fallback of spec 3.9).
     std::vector<int> segmentIds;
     std::vector<std::vector<std::uint32_t>> segmentTriangles;
+    // Enclosure references by a segment (spec 3.9.4): for each enclosingSegment of the view's
+    // enclosed parts (sorted ids), the triangles of that segment and of its child segments.
+    std::vector<int> enclosureIds;
+    std::vector<std::vector<std::uint32_t>> enclosureTriangles;
 };
 
 // The retargeting figure of a rig (rest joints and limb chains per view, variant feet, height,
