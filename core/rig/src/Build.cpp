@@ -65,6 +65,7 @@ struct FootCut {
     glm::dvec2 mid{}, d{}, chordMid{};
     double chordHalf = 0;
     std::int16_t segment = -1;
+    std::uint8_t shin = 0;  // bone label of the shin (the foot joint)
 };
 
 glm::dvec2 reflect(const FootCut& f, glm::dvec2 p) {
@@ -84,10 +85,25 @@ bool footCut(const ViewImage& v, const detail::BoneField& bones, int chain, Foot
     cut.mid = 0.5 * (K + A);
     const glm::dvec2 n(-cut.d.y, cut.d.x);
     const std::uint8_t shin = static_cast<std::uint8_t>(index(leg[2]));
+    // Only the shin's cells of the bone field can hold the foot.
+    cv::Rect roi;
+    for (int cy = 0; cy < bones.label.rows; ++cy) {
+        for (int cx = 0; cx < bones.label.cols; ++cx) {
+            if (bones.label(cy, cx) == shin) {
+                const cv::Rect cell(bones.origin.x + cx * bones.scale,
+                                    bones.origin.y + cy * bones.scale, bones.scale, bones.scale);
+                roi = roi.empty() ? cell : (roi | cell);
+            }
+        }
+    }
+    roi &= cv::Rect(0, 0, v.mask.cols, v.mask.rows);
+    if (roi.empty()) {
+        return false;
+    }
     cv::Mat1b cand(v.mask.size(), std::uint8_t(0));
     double tmin = std::numeric_limits<double>::max(), tmax = -tmin;
-    for (int y = 0; y < v.mask.rows; ++y) {
-        for (int x = 0; x < v.mask.cols; ++x) {
+    for (int y = roi.y; y < roi.y + roi.height; ++y) {
+        for (int x = roi.x; x < roi.x + roi.width; ++x) {
             if (!v.mask(y, x) || bones.labelAt(x, y) != shin) {
                 continue;
             }
@@ -104,21 +120,22 @@ bool footCut(const ViewImage& v, const detail::BoneField& bones, int chain, Foot
         }
     }
     cv::Mat1i labels;
-    const int count = cv::connectedComponents(cand, labels, 8, CV_32S);
+    const int count = cv::connectedComponents(cand(roi), labels, 8, CV_32S);
     if (count < 2) {
         return false;
     }
-    // The piece containing the ankle, or the one nearest to it.
+    // The piece containing the ankle, or the one nearest to it (labels are ROI-local).
     int keep = -1;
     double best = std::numeric_limits<double>::max();
-    const cv::Point a(static_cast<int>(std::lround(A.x)), static_cast<int>(std::lround(A.y)));
-    if (cv::Rect(0, 0, cand.cols, cand.rows).contains(a) && labels(a) > 0) {
+    const cv::Point a(static_cast<int>(std::lround(A.x)) - roi.x,
+                      static_cast<int>(std::lround(A.y)) - roi.y);
+    if (cv::Rect(0, 0, labels.cols, labels.rows).contains(a) && labels(a) > 0) {
         keep = labels(a);
     } else {
         for (int y = 0; y < labels.rows; ++y) {
             for (int x = 0; x < labels.cols; ++x) {
                 if (labels(y, x) > 0) {
-                    const double d = glm::length(glm::dvec2(x, y) - A);
+                    const double d = glm::length(glm::dvec2(x + roi.x, y + roi.y) - A);
                     if (d < best) {
                         best = d;
                         keep = labels(y, x);
@@ -128,7 +145,10 @@ bool footCut(const ViewImage& v, const detail::BoneField& bones, int chain, Foot
         }
     }
     cut.region = cv::Mat1b(v.mask.size(), std::uint8_t(0));
-    cut.region.setTo(255, labels == keep);
+    cv::Mat1b keepMask;
+    cv::compare(labels, keep, keepMask, cv::CMP_EQ);
+    cut.region(roi).setTo(255, keepMask);
+    cut.shin = shin;
     if (tmin <= tmax) {
         cut.chordMid = cut.mid + n * (0.5 * (tmin + tmax));
         cut.chordHalf = 0.5 * (tmax - tmin);
@@ -192,7 +212,8 @@ struct VariantImages {
 };
 
 // Spec 2.5 steps 3-4: reflect `cut` in place in a variant's images (made from the base ones).
-void applyFootFlip(const FootCut& cut, const VariantImages& base, VariantImages& v) {
+// Returns the box (local px) the reflected foot was written to.
+cv::Rect applyFootFlip(const FootCut& cut, const VariantImages& base, VariantImages& v) {
     const cv::Rect all(0, 0, base.mask.cols, base.mask.rows);
     const cv::Rect box = detail::maskBox(cut.region);
     // Destination box: the reflected corners.
@@ -242,18 +263,21 @@ void applyFootFlip(const FootCut& cut, const VariantImages& base, VariantImages&
             }
         }
     }
-    // Stitch (spec 2.5 step 4): a 3x3 close in a band on the foot side of the cut.
-    cv::Mat1b closed;
-    cv::morphologyEx(v.mask, closed, cv::MORPH_CLOSE,
-                     cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    // Stitch (spec 2.5 step 4): a 3x3 close in a band on the foot side of the cut (only there,
+    // so that the knee side stays identical, A5).
     const glm::dvec2 n(-cut.d.y, cut.d.x);
     const int reach = static_cast<int>(cut.chordHalf) + 4;
     const glm::dvec2 c = cut.chordMid;
-    for (int y = std::max(0, static_cast<int>(c.y) - reach);
-         y < std::min(all.height, static_cast<int>(c.y) + reach); ++y) {
-        for (int x = std::max(0, static_cast<int>(c.x) - reach);
-             x < std::min(all.width, static_cast<int>(c.x) + reach); ++x) {
-            if (!closed(y, x) || v.mask(y, x)) {
+    const cv::Rect band =
+        cv::Rect(static_cast<int>(c.x) - reach - 2, static_cast<int>(c.y) - reach - 2,
+                 2 * reach + 4, 2 * reach + 4) &
+        all;
+    cv::Mat1b closedBand;
+    cv::morphologyEx(v.mask(band), closedBand, cv::MORPH_CLOSE,
+                     cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+    for (int y = band.y; y < band.y + band.height; ++y) {
+        for (int x = band.x; x < band.x + band.width; ++x) {
+            if (!closedBand(y - band.y, x - band.x) || v.mask(y, x)) {
                 continue;
             }
             const glm::dvec2 p(x, y);
@@ -269,6 +293,52 @@ void applyFootFlip(const FootCut& cut, const VariantImages& base, VariantImages&
             v.back(y, x)[3] = 255;
         }
     }
+    return dst | band;
+}
+
+// The bone field of a variant: the base field, with the reflected foot's pixels labelled as its
+// shin (at their mirror image's distance: the reflection runs along the shin). Saves a geodesic
+// pass per variant; the labels elsewhere do not change.
+detail::BoneField variantField(const detail::BoneField& base, const cv::Mat1b& baseMask,
+                               const cv::Mat1b& variantMask,
+                               const std::vector<std::pair<const FootCut*, cv::Rect>>& flips) {
+    const int s = base.scale;
+    cv::Rect cover(base.origin, cv::Size(base.label.cols * s, base.label.rows * s));
+    for (const auto& f : flips) {
+        cover |= f.second;
+    }
+    // Align the grown grid with the base cells.
+    const int gx = (cover.x - base.origin.x) >= 0 ? 0 : (base.origin.x - cover.x + s - 1) / s;
+    const int gy = (cover.y - base.origin.y) >= 0 ? 0 : (base.origin.y - cover.y + s - 1) / s;
+    detail::BoneField f;
+    f.scale = s;
+    f.origin = base.origin - cv::Point(gx * s, gy * s);
+    const int cols = (cover.x + cover.width - f.origin.x + s - 1) / s;
+    const int rows = (cover.y + cover.height - f.origin.y + s - 1) / s;
+    f.label = cv::Mat1b(rows, cols, std::uint8_t(255));
+    f.dist = cv::Mat1f(rows, cols, 0.f);
+    const cv::Rect place(gx, gy, base.label.cols, base.label.rows);
+    base.label.copyTo(f.label(place));
+    base.dist.copyTo(f.dist(place));
+    for (const auto& [cut, box] : flips) {
+        for (int y = box.y; y < box.y + box.height; ++y) {
+            for (int x = box.x; x < box.x + box.width; ++x) {
+                if (!variantMask(y, x) || baseMask(y, x)) {
+                    continue;
+                }
+                const int cx = (x - f.origin.x) / s, cy = (y - f.origin.y) / s;
+                if (cx < 0 || cy < 0 || cx >= cols || cy >= rows) {
+                    continue;
+                }
+                const glm::dvec2 src = reflect(*cut, glm::dvec2(x, y));
+                std::uint8_t l = 0;
+                float d = 0;
+                f.label(cy, cx) = cut->shin;
+                f.dist(cy, cx) = detail::boneAt(base, src, 2, l, d) ? d : 0.f;
+            }
+        }
+    }
+    return f;
 }
 
 double minAngleOf(const std::vector<glm::dvec2>& v, const std::array<std::uint32_t, 3>& t) {
@@ -484,6 +554,7 @@ private:
         t0 = Clock::now();
         const glm::dvec2 tl(vi.area.x, vi.area.y);
         std::vector<VariantImages> variants;
+        std::vector<std::vector<std::pair<const FootCut*, cv::Rect>>> flipsOf;
         const int nCombos = 1 << cuts.size();
         for (int c = 0; c < nCombos; ++c) {
             VariantImages v;
@@ -492,16 +563,18 @@ private:
             v.segment = anyFlip ? base.segment.clone() : base.segment;
             v.front = anyFlip ? base.front.clone() : base.front;
             v.back = backDiffers ? (anyFlip ? base.back.clone() : base.back) : v.front;
+            std::vector<std::pair<const FootCut*, cv::Rect>> flips;
             for (std::size_t k = 0; k < cuts.size(); ++k) {
                 const bool flip = (c >> k) & 1;
                 const Dir side = flip ? opposite(cuts[k].dir) : cuts[k].dir;
                 const bool isDR = cuts[k].legChain == legDR;
                 (isDR ? v.key.dr : v.key.dl) = side;
                 if (flip) {
-                    applyFootFlip(cuts[k], base, v);
+                    flips.emplace_back(&cuts[k], applyFootFlip(cuts[k], base, v));
                 }
             }
             variants.push_back(std::move(v));
+            flipsOf.push_back(std::move(flips));
         }
         r_.feetMs += msSince(t0);
 
@@ -572,7 +645,8 @@ private:
             // Labels (spec 2.7).
             auto tb = Clock::now();
             const detail::BoneField bones =
-                vIdx == 0 ? baseBones : detail::boneField(vimg.mask, jointsLocal);
+                vIdx == 0 ? baseBones
+                          : variantField(baseBones, base.mask, vimg.mask, flipsOf[vIdx]);
             labelTriangles(var.mesh, bones, vimg.segment, tl, view.rootPx);
             r_.labelsMs += msSince(tb);
 

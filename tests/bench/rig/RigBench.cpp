@@ -154,7 +154,8 @@ void BM_ArapD5Char1(benchmark::State& state) {
     }
     const auto& view = r->views[0];
     const auto& var = view.variants[0];
-    deform::testing::TestMesh mesh{var.mesh.rest, var.mesh.triangles, var.handleVertices, r->heightPx};
+    deform::testing::TestMesh mesh{var.mesh.rest, var.mesh.triangles, var.handleVertices,
+                                   r->heightPx};
     auto rotate = [](glm::dvec2 p, glm::dvec2 c, double ang) {
         const glm::dvec2 d = p - c;
         return c + glm::dvec2(std::cos(ang) * d.x - std::sin(ang) * d.y,
