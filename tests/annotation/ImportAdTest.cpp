@@ -160,6 +160,24 @@ TEST_P(ImportAdChar, ImportsAndRoundTrips) {
     std::filesystem::remove_all(out);
 }
 
+TEST(ImportAd, CuesOnRequest) {
+    PUPPET_REQUIRE_DATA(dir, "animated-drawings/characters/char1");
+    const auto plain = importAnimatedDrawings(dir);
+    ASSERT_TRUE(plain);
+    EXPECT_TRUE(plain->parts.empty());
+    ImportNotes notes;
+    ImportOptions o;
+    o.findCues = true;
+    const auto withCues = importAnimatedDrawings(dir, &notes, o);
+    ASSERT_TRUE(withCues) << withCues.error().message;
+    int eyes = 0;
+    for (const auto& p : withCues->parts) {
+        eyes += p.label == "eye" ? 1 : 0;
+    }
+    EXPECT_EQ(eyes, 2) << "char1 has two eyes";
+    EXPECT_TRUE(validate(*withCues));
+}
+
 INSTANTIATE_TEST_SUITE_P(ImportAd, ImportAdChar,
                          ::testing::Values("char1", "char2", "char3", "char4"));
 

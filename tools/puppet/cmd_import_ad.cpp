@@ -19,18 +19,23 @@ int runImportAd(int argc, char** argv) {
         "Convert an AnimatedDrawings character (char_cfg.yaml, mask.png, texture.png) "
         "into an annotation document (annotations.json + PNG masks)."};
     std::string in, outDir;
-    bool quiet = false;
+    bool quiet = false, cues = false;
     app.add_option("CHAR_DIR", in, "folder with char_cfg.yaml, mask.png and texture.png")
         ->required();
     app.add_option("-o,--output", outDir, "output folder (created if missing)")->required();
     app.add_flag("-q,--quiet", quiet, "do not list the repairs made on import");
+    app.add_flag("--cues", cues,
+                 "also find orientation cues (face parts, turned head, feet directions) as "
+                 "`puppet annotate` does; without it the import is a plain conversion");
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return app.exit(e) == 0 ? cli::kExitOk : cli::kExitUsage;
     }
     annotation::ImportNotes notes;
-    auto a = annotation::importAnimatedDrawings(in, &notes);
+    annotation::ImportOptions options;
+    options.findCues = cues;
+    auto a = annotation::importAnimatedDrawings(in, &notes, options);
     if (!a) {
         std::fprintf(stderr, "puppet import-ad: %s: %s\n", in.c_str(), a.error().message.c_str());
         return cli::kExitBadInput;

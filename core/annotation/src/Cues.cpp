@@ -356,7 +356,8 @@ CueReport findCues(Annotation& a) {
             const double ratio =
                 std::max(m1.area, m2.area) / std::max(1.0, std::min(m1.area, m2.area));
             const double yMean = ((m1.c.y + m2.c.y) / 2.0 - hy0) / hh;
-            if (dy > 0.15 || dx < 0.12 || dx > 0.75 || ratio > 4.0 || yMean > 0.65) {
+            // Hair and hats make a head tall: eyes sit anywhere above its lower quarter.
+            if (dy > 0.15 || dx < 0.12 || dx > 0.75 || ratio > 4.0 || yMean > 0.75) {
                 continue;
             }
             const double cost = dy + 0.2 * std::log(ratio) + 0.3 * yMean;

@@ -8,6 +8,7 @@
 #include <opencv2/imgproc.hpp>
 #include <yaml-cpp/yaml.h>
 
+#include <puppet/annotation/Cues.hpp>
 #include <puppet/annotation/Document.hpp>
 #include <puppet/annotation/ImportAd.hpp>
 #include <puppet/image/MaskOps.hpp>
@@ -106,7 +107,8 @@ Result<Cfg> readCfg(const std::filesystem::path& p) {
 
 }  // namespace
 
-Result<Annotation> importAnimatedDrawings(const std::filesystem::path& dir, ImportNotes* notes) {
+Result<Annotation> importAnimatedDrawings(const std::filesystem::path& dir, ImportNotes* notes,
+                                          const ImportOptions& options) {
     ImportNotes local;
     ImportNotes& out = notes ? *notes : local;
     auto cfg = readCfg(dir / "char_cfg.yaml");
@@ -234,6 +236,12 @@ Result<Annotation> importAnimatedDrawings(const std::filesystem::path& dir, Impo
     a.source.image = (dir / "texture.png").string();
     a.source.imageSize = a.image.size();
     a.source.drawingToImage = cv::Matx33d::eye();
+    if (options.findCues) {
+        const CueReport cues = findCues(a);
+        out.lines.push_back("cues: " + cues.note + ", face " + std::string(name(cues.face)) +
+                            ", feet " + std::string(name(a.leftFoot.dir)) + "/" +
+                            std::string(name(a.rightFoot.dir)));
+    }
     if (auto ok = validate(a); !ok) {
         return fail(ok.error().code, "imported character is not valid: " + ok.error().message);
     }

@@ -19,11 +19,19 @@ struct ImportNotes {
 
 // The document in texture pixels (drawing = texture.png, drawingToImage = identity): the 16
 // joints, the figure mask (largest 8-connected piece, holes under 16 px filled, spec 1.2), both
-// feet present facing None, no segments and no parts (the predecessor has no orientation cues).
+// feet present.
 // Joints farther than jointTolerancePx() from the mask are moved onto its nearest pixel (noted).
 // Refuses (Errc::Unsupported) a skeleton that is not the 16-joint biped (six arms, four legs),
 // naming the missing and the extra joints; unknown YAML keys are ignored.
+//
+// By default the import is a faithful conversion: the predecessor has no orientation cues, so
+// there are no parts and the feet face None. With `findCues`, the same cue finder as
+// `puppet annotate` (Cues.hpp) adds face parts, a turned head and the feet's directions.
+struct ImportOptions {
+    bool findCues = false;
+};
 Result<Annotation> importAnimatedDrawings(const std::filesystem::path& charDir,
-                                          ImportNotes* notes = nullptr);
+                                          ImportNotes* notes = nullptr,
+                                          const ImportOptions& options = {});
 
 }  // namespace puppet::annotation
