@@ -520,3 +520,40 @@ TEST(Character, SegmentEnclosureCoversChildSegments) {
 
 }  // namespace
 }  // namespace puppet::scene
+
+namespace puppet::scene {
+namespace {
+
+// Characters are stage actors: the stage advances them, then each appends itself.
+TEST(Character, PlaysOnAStage) {
+    Fixture fx;
+    std::vector<std::unique_ptr<Character>> cast;
+    StageOptions so;
+    so.camera.kind = CameraRig::Kind::Orbit;
+    so.camera.orbitSeconds = 4;
+    Stage stage(so);
+    for (std::size_t k = 0; k < 3; ++k) {
+        CharacterOptions o;
+        o.start = Stage::spot(k, 3);
+        cast.push_back(std::make_unique<Character>(fx.model, o));
+        cast.back()->play(fx.clip, fx.binding);
+        stage.add(*cast.back());
+    }
+    DrawList list;
+    for (int i = 0; i < 120; ++i) {
+        ASSERT_TRUE(stage.frame(i / 60.0, 320, 240, list));
+        ASSERT_TRUE(validate(list));
+        int bodies = 0;
+        for (const auto& cmd : list.commands) {
+            bodies += cmd.id >= kBodyId && cmd.id < kBodyId + retarget::kGroupCount ? 1 : 0;
+        }
+        EXPECT_EQ(bodies, 3 * retarget::kGroupCount);
+        // The retargeting saw the stage camera.
+        const dvec3 toCam = stage.camera().position - cast[0]->frame().root;
+        EXPECT_NEAR(glm::dot(glm::normalize(dvec3(toCam.x, 0, toCam.z)), cast[0]->frame().normal),
+                    1, 1e-9);
+    }
+}
+
+}  // namespace
+}  // namespace puppet::scene
