@@ -75,12 +75,12 @@ struct Bvh {
 
 // Safety limits; the defaults hold every real file we know by a wide margin.
 struct BvhLimits {
-    std::uint64_t maxBytes = 256ull << 20;  // file size
+    std::uint64_t maxBytes = 128ull << 20;  // file size
     std::uint32_t maxJoints = 2048;         // ROOT + JOINT entries (End Sites likewise)
     std::uint32_t maxDepth = 256;           // nesting of joints
     std::uint32_t maxFrames = 2'000'000;
     std::uint32_t maxChannels = 6 * 2048;  // values per frame
-    std::uint64_t maxValues = 64'000'000;  // frames x channels
+    std::uint64_t maxValues = 32'000'000;  // frames x channels (8 bytes each in memory)
 };
 
 // Parses a whole BVH text. Errors are Errc::ParseError ("line N: expected ..., got ...") or
