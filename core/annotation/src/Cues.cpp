@@ -293,34 +293,62 @@ CueReport findCues(Annotation& a) {
 
     // --- the face --------------------------------------------------------------------------
     int cutY = 0;
-    const cv::Mat1b head = headRegion(a, &cutY);
+    cv::Mat1b head = headRegion(a, &cutY);
+    // The marks inside a region: dark pieces wholly inside, neither specks nor most of it.
+    const auto collect = [&](const cv::Mat1b& region) {
+        std::vector<Mark> found;
+        const cv::Rect rb = cv::boundingRect(region);
+        const double regionArea = cv::countNonZero(region);
+        const cv::Mat1b ink = innerInk(a, region);
+        cv::Mat labels, stats, centroids;
+        const int n =
+            cv::connectedComponentsWithStats(ink(rb), labels, stats, centroids, 8, CV_32S);
+        for (int i = 1; i < n; ++i) {
+            const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+            const cv::Rect box(
+                rb.x + stats.at<int>(i, cv::CC_STAT_LEFT), rb.y + stats.at<int>(i, cv::CC_STAT_TOP),
+                stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
+            if (area < std::max(6.0, 0.002 * regionArea) || area > 0.3 * regionArea ||
+                std::max(box.width, box.height) > 0.7 * std::max(rb.width, rb.height)) {
+                continue;
+            }
+            Mark m;
+            m.mask = cv::Mat1b(a.mask.size(), std::uint8_t{0});
+            image::fillHoles(image::eval(labels == i)).copyTo(m.mask(rb));
+            cv::bitwise_and(m.mask, region, m.mask);
+            m.box = box;
+            m.area = cv::countNonZero(m.mask);
+            m.c = cv::Point2d(rb.x + centroids.at<double>(i, 0), rb.y + centroids.at<double>(i, 1));
+            found.push_back(std::move(m));
+        }
+        return found;
+    };
+    std::vector<Mark> marks;
+    if (!head.empty()) {
+        marks = collect(head);
+    }
+    if (marks.empty()) {
+        // A face drawn on the body (a garlic, a candy corn: head and trunk are one): the figure
+        // above the hips, the piece holding the torso.
+        const int rootY =
+            std::clamp(static_cast<int>(std::lround(J(a, Joint::Root).y)), 1, a.mask.rows);
+        const cv::Mat1b upper = a.mask.rowRange(0, rootY);
+        const cv::Mat1b piece = componentAt(upper, clampPt(J(a, Joint::Torso), upper.size()));
+        if (!piece.empty()) {
+            cv::Mat1b trunk(a.mask.size(), std::uint8_t{0});
+            piece.copyTo(trunk.rowRange(0, rootY));
+            std::vector<Mark> inTrunk = collect(trunk);
+            if (!inTrunk.empty()) {
+                marks = std::move(inTrunk);
+                head = trunk;
+            }
+        }
+    }
     if (head.empty()) {
         report.note = "no head found";
         return report;
     }
     const cv::Rect hb = cv::boundingRect(head);
-    const double headArea = cv::countNonZero(head);
-    const cv::Mat1b ink = innerInk(a, head);
-    cv::Mat labels, stats, centroids;
-    const int n = cv::connectedComponentsWithStats(ink, labels, stats, centroids, 8, CV_32S);
-    std::vector<Mark> marks;
-    for (int i = 1; i < n; ++i) {
-        const double area = stats.at<int>(i, cv::CC_STAT_AREA);
-        const cv::Rect box(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
-                           stats.at<int>(i, cv::CC_STAT_WIDTH),
-                           stats.at<int>(i, cv::CC_STAT_HEIGHT));
-        if (area < std::max(6.0, 0.002 * headArea) || area > 0.3 * headArea ||
-            std::max(box.width, box.height) > 0.7 * std::max(hb.width, hb.height)) {
-            continue;
-        }
-        Mark m;
-        m.mask = image::fillHoles(image::eval(labels == i));
-        cv::bitwise_and(m.mask, head, m.mask);
-        m.box = box;
-        m.area = cv::countNonZero(m.mask);
-        m.c = cv::Point2d(centroids.at<double>(i, 0), centroids.at<double>(i, 1));
-        marks.push_back(std::move(m));
-    }
     // A mark inside another's filled outline is its pupil (or an iris, a tooth...).
     for (std::size_t i = 0; i < marks.size(); ++i) {
         for (std::size_t j = 0; j < marks.size(); ++j) {

@@ -313,8 +313,9 @@ Preview makePreview(const cv::Mat3b& image, int side) {
         p.image = image;
         return p;
     }
-    const cv::Size size(std::max(1, static_cast<int>(std::lround(image.cols / k))),
-                        std::max(1, static_cast<int>(std::lround(image.rows / k))));
+    // An integer factor (OpenCV's area averaging has a fast path for it): at most `side`.
+    const int f = static_cast<int>(std::ceil(k));
+    const cv::Size size(std::max(1, image.cols / f), std::max(1, image.rows / f));
     cv::resize(image, p.image, size, 0, 0, cv::INTER_AREA);
     p.scale = size.width / static_cast<double>(image.cols);
     return p;

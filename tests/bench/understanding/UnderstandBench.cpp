@@ -59,6 +59,8 @@ const cv::Mat3b& photo() {
 
 void BM_Understand(benchmark::State& state) {
     const cv::Mat3b& img = photo();
+    // Warm-up: OpenCV initializes lazily (thread pool, tables) on the first calls.
+    benchmark::DoNotOptimize(annotation::understand(img));
     annotation::StageTimes sum;
     int n = 0;
     for (auto _ : state) {
@@ -101,7 +103,8 @@ const Stages& stages() {
     static const Stages s = [] {
         Stages st;
         st.page = *image::findPage(photo());
-        const double scale = std::min(1.0, 1000.0 / std::max(st.page.size.width, st.page.size.height));
+        const double scale =
+            std::min(1.0, 1000.0 / std::max(st.page.size.width, st.page.size.height));
         st.work = image::rectify(photo(), st.page, scale);
         cv::resize(st.page.paper, st.paper, st.work.size(), 0, 0, cv::INTER_NEAREST);
         st.norm = image::normalizeLighting(st.work, st.paper);
