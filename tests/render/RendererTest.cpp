@@ -45,8 +45,13 @@ bool near(const glm::ivec4& a, const glm::ivec4& b, int tol) {
 }
 
 std::string str(const glm::ivec4& v) {
-    return "(" + std::to_string(v.r) + ", " + std::to_string(v.g) + ", " + std::to_string(v.b) +
-           ", " + std::to_string(v.a) + ")";
+    std::string s;
+    s += '(';
+    for (int c = 0; c < 4; ++c) {
+        s += std::to_string(v[c]);
+        s += c < 3 ? ", " : ")";
+    }
+    return s;
 }
 
 #define EXPECT_PIXEL(canvas, x, y, expected, tol)          \

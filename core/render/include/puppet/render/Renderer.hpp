@@ -44,8 +44,10 @@ enum class Shading {
 struct RendererOptions {
     std::size_t textureBudgetBytes = std::size_t{256} << 20;  // resident texture memory
     bool mipmaps = true;
-    float maxAnisotropy = 4.0f;  // used when the GPU has EXT_texture_filter_anisotropic
-    bool emulateGles2 = false;   // treat a 3.x context as OpenGL ES 2.0 (tests the 2.0 path)
+    // EXT_texture_filter_anisotropic samples (1: off). Off by default: on llvmpipe 4x costs a
+    // 1080p stage frame about four times its time (tests/bench/render).
+    float maxAnisotropy = 1.0f;
+    bool emulateGles2 = false;  // treat a 3.x context as OpenGL ES 2.0 (tests the 2.0 path)
 };
 
 struct Capabilities {
