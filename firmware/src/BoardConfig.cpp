@@ -269,9 +269,10 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     if (top.has("display")) {
         Obj d = top.sub("display");
         DisplaySettings& s = c.display;
-        PUPPET_TRY(
-            d.check({"backend", "width", "height", "rotation", "refresh_hz", "samples", "kms"}));
+        PUPPET_TRY(d.check({"backend", "width", "height", "rotation", "refresh_hz", "samples",
+                            "anisotropy", "kms"}));
         PUPPET_TRY(d.getList("backend", s.backends));
+        PUPPET_TRY(d.get("anisotropy", s.anisotropy));
         PUPPET_TRY(d.get("width", s.width));
         PUPPET_TRY(d.get("height", s.height));
         PUPPET_TRY(d.get("rotation", s.rotation));
@@ -322,7 +323,13 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     if (top.has("buttons")) {
         Obj d = top.sub("buttons");
         ButtonsSettings& s = c.buttons;
-        PUPPET_TRY(d.check({"backend", "chip", "lines", "debounce_ms", "long_press_ms"}));
+        PUPPET_TRY(d.check({"backend", "chip", "bias", "lines", "debounce_ms", "long_press_ms"}));
+        PUPPET_TRY(d.get("bias", s.bias));
+        if (s.bias != "as-is" && s.bias != "pull-up" && s.bias != "pull-down" &&
+            s.bias != "disabled") {
+            return fail(Errc::ParseError, "board.json: buttons.bias: \"" + s.bias +
+                                              "\" is not as-is, pull-up, pull-down or disabled");
+        }
         PUPPET_TRY(d.getList("backend", s.backends));
         PUPPET_TRY(d.get("chip", s.chip));
         PUPPET_TRY(d.get("debounce_ms", s.debounceMs));
@@ -393,9 +400,14 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     if (top.has("kiosk")) {
         Obj d = top.sub("kiosk");
         BehaviourSettings& s = c.kiosk;
-        PUPPET_TRY(d.check({"check_screen", "check_timeout_ms", "show_min_ms", "idle_timeout_ms",
-                            "scan_timeout_ms", "problem_timeout_ms", "auto_capture", "steady_ms",
-                            "clip_set", "attract_characters", "confidence", "watchdog_ms"}));
+        PUPPET_TRY(
+            d.check({"check_screen", "check_timeout_ms", "show_min_ms", "idle_timeout_ms",
+                     "scan_timeout_ms", "problem_timeout_ms", "auto_capture", "steady_ms",
+                     "clip_set", "attract_characters", "confidence", "watchdog_ms", "drawing_px"}));
+        PUPPET_TRY(d.get("drawing_px", s.drawingPx));
+        if (s.drawingPx < 128 || s.drawingPx > 4096) {
+            return fail(Errc::ParseError, "board.json: kiosk.drawing_px: must be 128..4096");
+        }
         PUPPET_TRY(d.get("check_screen", s.checkScreen));
         PUPPET_TRY(d.get("check_timeout_ms", s.checkTimeoutMs));
         PUPPET_TRY(d.get("show_min_ms", s.showMinMs));

@@ -32,6 +32,15 @@ void Worker::submit(Job job) {
     wake_.notify_one();
 }
 
+void Worker::submitUrgent(Job job) {
+    {
+        const std::lock_guard lock(mutex_);
+        queue_.push_front(std::move(job));
+        ++pending_;
+    }
+    wake_.notify_one();
+}
+
 void Worker::drain() {
     std::unique_lock lock(mutex_);
     idle_.wait(lock, [this] { return pending_.load() == 0 || stop_; });

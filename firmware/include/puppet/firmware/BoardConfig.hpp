@@ -29,7 +29,8 @@ struct DisplaySettings {
     int height = 480;
     int rotation = 0;  // degrees clockwise, 0/90/180/270
     double refreshHz = 60;
-    int samples = 4;
+    int samples = 4;       // multisampling (smooth edges); 1 where it is slow (software GL)
+    float anisotropy = 4;  // texture filtering of the stage floor; 1 where it is slow
     std::string kmsDevice = "auto";     // "/dev/dri/card1" or auto
     std::string kmsConnector = "auto";  // "DSI-1", "HDMI-A-1", auto
     std::string kmsMode = "preferred";
@@ -55,6 +56,7 @@ struct ButtonSettings {
 struct ButtonsSettings {
     std::vector<std::string> backends{"gpiod"};  // then null
     std::string chip = "gpiochip0";
+    std::string bias = "as-is";  // as-is, pull-up, pull-down, disabled
     std::vector<ButtonSettings> buttons;
     int debounceMs = 20;
     int longPressMs = 800;
@@ -87,6 +89,7 @@ struct BehaviourSettings {
     std::string clipSet = "all";        // "all" or a file name stem prefix ("dance", "walk")
     std::size_t attractCharacters = 5;  // gallery characters dancing in Attract
     double confidence = 0.6;            // understanding below this shows Check first
+    int drawingPx = 640;                // the drawing's longer side in the rig (screen scale)
     int watchdogMs = 0;                 // 0: from systemd (WATCHDOG_USEC), else this
 };
 

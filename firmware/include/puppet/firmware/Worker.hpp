@@ -26,6 +26,8 @@ public:
     Worker& operator=(const Worker&) = delete;
 
     void submit(Job job);
+    // Runs before every queued job (a child is waiting for it); the running job finishes first.
+    void submitUrgent(Job job);
     // Jobs queued or running.
     std::size_t pending() const { return pending_.load(); }
     bool busy() const { return pending() > 0; }
