@@ -51,3 +51,11 @@ if(TARGET puppet_render AND TARGET puppet_display_headless AND TARGET puppet_dem
     SOURCES GoldenTest.cpp
     DEPS puppet_render_testsupport puppet_render_demo_character)
 endif()
+
+if(TARGET puppet_render_demo_character AND TARGET puppet AND TARGET puppet_export)
+  puppet_test(render_cli_tests LABEL integration
+    SOURCES RenderCliTest.cpp
+    DEPS puppet_render_demo_character puppet::opencv puppet::export)
+  target_compile_definitions(render_cli_tests PRIVATE PUPPET_CLI="$<TARGET_FILE:puppet>")
+  add_dependencies(render_cli_tests puppet)
+endif()

@@ -127,6 +127,10 @@ int runRender(int argc, char** argv) {
     if (transparent && *container == video::Container::Mp4) {
         return failWith(cli::kExitUsage, "--transparent", "MP4 has no transparency");
     }
+    if (mode == "story" && characters > 1) {
+        return failWith(cli::kExitUsage, "--characters",
+                        "story mode plays one character over its own page");
+    }
     auto camera = scene::parseCameraSpec(cameraSpec);
     if (!camera) {
         return failWith(cli::kExitUsage, "--camera", camera.error().message);

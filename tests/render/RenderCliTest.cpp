@@ -1,0 +1,144 @@
+// The shipped `puppet render` run headless as a test: PNG, GIF and MP4 output of the demo
+// character, and each bad input refused with the documented exit code.
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <sys/wait.h>
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <puppet/motion/ClipFile.hpp>
+#include <puppet/rig/RigFile.hpp>
+
+#include "DemoCharacter.hpp"
+
+namespace puppet::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RenderCli : public ::testing::Test {
+protected:
+    static void SetUpTestSuite() {
+        dir_ = new fs::path(fs::path(::testing::TempDir()) / "puppet-render-cli");
+        fs::remove_all(*dir_);
+        fs::create_directories(*dir_);
+        auto demo = demoRig();
+        ASSERT_TRUE(demo) << demo.error().message;
+        ASSERT_TRUE(rig::save((*demo)->rig, *dir_ / "demo.rig"));
+        ASSERT_TRUE(motion::saveClip(standingClip(true), *dir_ / "stand.clip"));
+    }
+    static void TearDownTestSuite() { delete dir_; }
+
+    // Runs `puppet render ARGS` and returns its exit code; stderr into `err`.
+    static int render(const std::string& args, std::string* err = nullptr) {
+        const fs::path errFile = *dir_ / "stderr.txt";
+        const std::string cmd =
+            std::string(PUPPET_CLI) + " render " + args + " 2>" + errFile.string() + " >/dev/null";
+        const int status = std::system(cmd.c_str());
+        if (err != nullptr) {
+            err->clear();
+            if (std::FILE* f = std::fopen(errFile.c_str(), "rb")) {
+                char buf[4096];
+                std::size_t n = 0;
+                while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) {
+                    err->append(buf, n);
+                }
+                std::fclose(f);
+            }
+        }
+        return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    }
+    static std::string rigAndClip() {
+        return (*dir_ / "demo.rig").string() + " " + (*dir_ / "stand.clip").string();
+    }
+    static fs::path* dir_;
+};
+fs::path* RenderCli::dir_ = nullptr;
+
+TEST_F(RenderCli, WritesNumberedPngFramesOfTheRequestedSize) {
+    const fs::path pattern = *dir_ / "front-%04d.png";
+    ASSERT_EQ(
+        render(rigAndClip() + " --size 160x120 --frames 3:5 --camera yaw=0 -o " + pattern.string()),
+        0);
+    EXPECT_FALSE(fs::exists(*dir_ / "front-0002.png"));
+    ASSERT_TRUE(fs::exists(*dir_ / "front-0003.png"));
+    ASSERT_TRUE(fs::exists(*dir_ / "front-0004.png"));
+    EXPECT_FALSE(fs::exists(*dir_ / "front-0005.png")) << "--frames is half-open";
+    const cv::Mat front = cv::imread((*dir_ / "front-0003.png").string());
+    EXPECT_EQ(front.cols, 160);
+    EXPECT_EQ(front.rows, 120);
+    ASSERT_EQ(render(rigAndClip() + " --size 160x120 --frames 3:4 --camera yaw=180 -o " +
+                     (*dir_ / "back-%04d.png").string()),
+              0);
+    const cv::Mat back = cv::imread((*dir_ / "back-0003.png").string());
+    EXPECT_GT(cv::norm(front, back, cv::NORM_L1) / static_cast<double>(front.total()), 2.0)
+        << "front and back views differ";
+}
+
+TEST_F(RenderCli, WritesGifAndMp4) {
+    ASSERT_EQ(render(rigAndClip() + " --size 96x72 --frames 0:6 -o " + (*dir_ / "a.gif").string()),
+              0);
+    std::ifstream gif(*dir_ / "a.gif", std::ios::binary);
+    char magic[6] = {};
+    gif.read(magic, 6);
+    EXPECT_EQ(std::string(magic, 6), "GIF89a");
+#ifdef PUPPET_HAVE_MP4
+    ASSERT_EQ(render(rigAndClip() + " --size 96x72 --frames 0:6 -o " + (*dir_ / "a.mp4").string()),
+              0);
+    std::ifstream mp4(*dir_ / "a.mp4", std::ios::binary);
+    char box[8] = {};
+    mp4.read(box, 8);
+    EXPECT_EQ(std::string(box + 4, 4), "ftyp");
+#endif
+}
+
+TEST_F(RenderCli, TransparentOutputKeepsOnlyTheCharacter) {
+    ASSERT_EQ(render(rigAndClip() + " --size 96x72 --frames 0:2 --transparent -o " +
+                     (*dir_ / "t-%d.png").string()),
+              0);
+    const cv::Mat img = cv::imread((*dir_ / "t-0.png").string(), cv::IMREAD_UNCHANGED);
+    ASSERT_EQ(img.channels(), 4);
+    EXPECT_EQ(img.at<cv::Vec4b>(2, 2)[3], 0) << "no backdrop";
+    double alpha = 0;
+    for (int y = 0; y < img.rows; ++y) {
+        for (int x = 0; x < img.cols; ++x) {
+            alpha += img.at<cv::Vec4b>(y, x)[3] > 128 ? 1 : 0;
+        }
+    }
+    EXPECT_GT(alpha, 300) << "the character is there";
+}
+
+TEST_F(RenderCli, RefusesBadInputWithTheRightExitCode) {
+    std::string err;
+    EXPECT_EQ(render(rigAndClip() + " --size 96 -o x.gif", &err), 2);
+    EXPECT_NE(err.find("--size"), std::string::npos) << err;
+    EXPECT_EQ(render(rigAndClip() + " -o out.avi", &err), 2);
+    EXPECT_NE(err.find("unknown output type"), std::string::npos) << err;
+    EXPECT_EQ(render(rigAndClip() + " --frames 5:2 -o x.gif", &err), 2);
+    EXPECT_EQ(render(rigAndClip() + " --transparent -o x.mp4", &err), 2);
+    EXPECT_EQ(render(rigAndClip() + " --mode story --characters 2 -o x.gif", &err), 2);
+    EXPECT_EQ(render(rigAndClip() + " --camera zoom=3 -o x.gif", &err), 2);
+    EXPECT_NE(err.find("unknown key"), std::string::npos) << err;
+    EXPECT_EQ(render((*dir_ / "missing.rig").string() + " " + (*dir_ / "stand.clip").string() +
+                         " -o " + (*dir_ / "x.gif").string(),
+                     &err),
+              1);
+    EXPECT_NE(err.find("missing.rig"), std::string::npos) << err;
+    const int odd = render(
+        rigAndClip() + " --size 95x72 --frames 0:2 -o " + (*dir_ / "odd.mp4").string(), &err);
+#ifdef PUPPET_HAVE_MP4
+    EXPECT_EQ(odd, 2);
+    EXPECT_NE(err.find("even"), std::string::npos) << err;
+#else
+    EXPECT_EQ(odd, 1) << "no MP4 in this build";
+#endif
+}
+
+}  // namespace
+}  // namespace puppet::testing
