@@ -2,6 +2,7 @@
 // predecessor's real characters (their masks and joints as the reference).
 
 #include <cmath>
+#include <filesystem>
 #include <map>
 
 #include <gtest/gtest.h>
@@ -224,6 +225,25 @@ TEST(Understand, PhotoOfAPageOnATableMapsBackToThePhoto) {
     EXPECT_GE(near, 14) << "joints within 10% of the figure's height, in photo px";
     // The drawing is white paper.
     EXPECT_GT(u->annotation.image(3, 3)[0], 230);
+}
+
+TEST(Understand, TheUnderstoodDocumentSavesAndLoads) {
+    FigureSpec f = standard();
+    f.faceDir = 1;
+    const Synth s = understandPage(f);
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("puppet-understood-" + std::to_string(::getpid()));
+    SaveOptions o;
+    o.maskFile = "drawing_mask.png";
+    ASSERT_TRUE(save(s.u.annotation, dir, o));
+    const auto back = load(dir);
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(back->parts.size(), s.u.annotation.parts.size());
+    EXPECT_EQ(back->segments.size(), s.u.annotation.segments.size());
+    EXPECT_EQ(cv::norm(cv::Mat(back->source.drawingToImage),
+                       cv::Mat(s.u.annotation.source.drawingToImage)),
+              0.0);
+    std::filesystem::remove_all(dir);
 }
 
 TEST(Understand, RefusalsSayWhy) {
