@@ -255,6 +255,45 @@ void makeTree(Graph& g) {
     }
 }
 
+// Keeps the connected piece of the graph around the thickest node (a tracing dead end can cut a
+// chain; what is cut off is dropped rather than left unreachable).
+void keepConnected(Graph& g) {
+    int core = -1;
+    for (int n = 0; n < static_cast<int>(g.nodes.size()); ++n) {
+        if (g.nodes[static_cast<std::size_t>(n)].alive &&
+            (core < 0 ||
+             g.nodes[static_cast<std::size_t>(n)].r > g.nodes[static_cast<std::size_t>(core)].r)) {
+            core = n;
+        }
+    }
+    std::vector<std::uint8_t> seen(g.nodes.size(), 0);
+    if (core >= 0) {
+        std::vector<int> stack{core};
+        seen[static_cast<std::size_t>(core)] = 1;
+        while (!stack.empty()) {
+            const int u = stack.back();
+            stack.pop_back();
+            for (int e : g.edgesOf(u)) {
+                const int v = g.other(e, u);
+                if (!seen[static_cast<std::size_t>(v)]) {
+                    seen[static_cast<std::size_t>(v)] = 1;
+                    stack.push_back(v);
+                }
+            }
+        }
+    }
+    for (std::size_t n = 0; n < g.nodes.size(); ++n) {
+        if (!seen[n]) {
+            g.nodes[n].alive = false;
+        }
+    }
+    for (auto& e : g.edges) {
+        if (!seen[static_cast<std::size_t>(e.a)] || !seen[static_cast<std::size_t>(e.b)]) {
+            e.alive = false;
+        }
+    }
+}
+
 // Joins the two edges of a degree-2 node into one.
 void mergeDegreeTwo(Graph& g) {
     for (int n = 0; n < static_cast<int>(g.nodes.size()); ++n) {
@@ -441,7 +480,7 @@ double radiusAt(const cv::Mat1f& dt, cv::Point2d p) {
 std::size_t entry(const std::vector<cv::Point2d>& path, const cv::Mat1f& dt, double height) {
     const std::size_t n = path.size();
     if (n < 3) {
-        return n - 1;
+        return n == 0 ? 0 : n - 1;
     }
     std::vector<double> r(n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -535,6 +574,7 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
 
     Graph g = buildGraph(thin(work), dt);
     makeTree(g);
+    keepConnected(g);
     mergeDegreeTwo(g);
     prune(g, H);
 
@@ -602,8 +642,8 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
                 core = n;
             }
         }
-        const Rooted tc = root(g, core);
-        for (int l : leaves) {
+        const Rooted tc = core >= 0 ? root(g, core) : Rooted{};
+        for (int l : core >= 0 ? leaves : std::vector<int>{}) {
             const auto path = upPath(g, tc, l, core);
             entryY.push_back((path[entry(path, dt, H)].y - y0) / H);
         }

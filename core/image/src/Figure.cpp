@@ -112,10 +112,10 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
         }
         // A sheet's edge (or a frame drawn around the page): large, thin, and its ink lies along
         // its own bounding box.
-        if (w > 0.4 * size.width && h > 0.4 * size.height &&
+        const int d = std::max(4, static_cast<int>(0.05 * std::min(w, h)));
+        if (w > 0.4 * size.width && h > 0.4 * size.height && w > 2 * d && h > 2 * d &&
             area < 0.2 * static_cast<double>(w) * h) {
             const cv::Rect r(x, y, w, h);
-            const int d = std::max(4, static_cast<int>(0.05 * std::min(w, h)));
             cv::Mat1b inner(r.size(), std::uint8_t{255});
             inner(cv::Rect(d, d, w - 2 * d, h - 2 * d)).setTo(0);
             const int rimInk = cv::countNonZero(eval((labels(r) == i) & inner));

@@ -157,8 +157,9 @@ cv::Scalar meanWhere(const cv::Mat3b& lab, const cv::Mat1b& m) {
 }
 
 // The largest convex quadrilateral among the edges (analysis px) that looks like a sheet: away
-// from the frame's edge, and its inside differs from its outside (a drawn box does not).
-std::optional<std::array<cv::Point2d, 4>> edgeQuad(const cv::Mat3b& lab, cv::Size frame) {
+// from the frame's edge, straight-edged, paper inside, and its inside differs from its outside
+// (a box drawn on the sheet does not). `p95`: the frame's 95th percentile of L.
+std::optional<std::array<cv::Point2d, 4>> edgeQuad(const cv::Mat3b& lab, cv::Size frame, int p95) {
     cv::Mat1b l;
     cv::extractChannel(lab, l, 0);
     cv::GaussianBlur(l, l, {5, 5}, 0);
@@ -214,6 +215,11 @@ std::optional<std::array<cv::Point2d, 4>> edgeQuad(const cv::Mat3b& lab, cv::Siz
         const double dl = std::abs(a[0] - b[0]);
         const double dc = std::hypot(a[1] - b[1], a[2] - b[2]);
         if (b[0] < -999 || (dl < 8.0 && dc < 8.0)) {
+            continue;
+        }
+        // Its inside is paper: bright against the frame's brightest and colourless (a dark box
+        // drawn or lying on the sheet is not a sheet).
+        if (a[0] < 0.6 * p95 || std::hypot(a[1] - 128.0, a[2] - 128.0) > 20.0) {
             continue;
         }
         // A sheet's edges are straight edges along their whole length; the hull of a drawn
@@ -476,7 +482,7 @@ Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const Page
     if (!quad) {
         // A sheet on a bright surround (a white table, a scanner lid) is not separated by
         // brightness: look for its outline among the edges.
-        quad = edgeQuad(lab, small.size());
+        quad = edgeQuad(lab, small.size(), p95);
     }
     if (quad) {
         std::array<cv::Point2d, 4> full{};
