@@ -3,7 +3,14 @@
 // Writes DIR/annotations.json (the document; its drawing is DIR/texture.png, its figure mask
 // DIR/drawing_mask.png, both in drawing px), DIR/mask.png (the figure in input-image px, same
 // size as the input after EXIF orientation, figure = 255) and DIR/overlay.png (joints, skeleton
-// and parts drawn on the drawing). With --json, prints one object; coordinates are input-image px.
+// and parts drawn on the drawing). With --json, prints one object; coordinates are input-image px:
+//   {"figure": true, "bbox": [x, y, w, h], "joints": {"root": [x, y], ...}, "parts": [{id, label,
+//    parent, parent_kind, translate, dir, enclosed, hide_on_back, bbox}], "segments": [...],
+//    "feet": {"left": {present, dir}, "right": {...}}, "page": "outline|template|cropped",
+//    "confidence": 0..1, "warnings": [...], "image_size", "drawing_size", "ms": total,
+//    "stage_ms": {read, page, rectify, lighting, figure, drawing, skeleton, cues, understand,
+//    write}}
+//   {"figure": false, "reason": "...", "ms": total} when there is no figure (exit 3).
 // Exit 0 figure found, 3 no figure (with the reason), 2 usage, 1 unreadable input.
 
 #include <chrono>
@@ -171,7 +178,8 @@ int runAnnotate(int argc, char** argv) {
             {"warnings", u->warnings},
             {"image_size", {img->cols, img->rows}},
             {"drawing_size", {a.image.cols, a.image.rows}},
-            {"ms",
+            {"ms", r1(totalMs)},
+            {"stage_ms",
              {{"read", r1(readMs)},
               {"page", r1(u->ms.page)},
               {"rectify", r1(u->ms.rectify)},
@@ -181,8 +189,7 @@ int runAnnotate(int argc, char** argv) {
               {"skeleton", r1(u->ms.skeleton)},
               {"cues", r1(u->ms.cues)},
               {"understand", r1(u->ms.total)},
-              {"write", r1(writeMs)},
-              {"total", r1(totalMs)}}},
+              {"write", r1(writeMs)}}},
         };
         std::printf("%s\n", out.dump().c_str());
     } else {
