@@ -1,4 +1,4 @@
 puppet_library(image
-  SOURCES src/MaskOps.cpp src/Read.cpp src/Page.cpp src/Template.cpp src/Lighting.cpp
+  SOURCES src/Colour.cpp src/MaskOps.cpp src/Read.cpp src/Page.cpp src/Template.cpp src/Lighting.cpp
           src/Figure.cpp src/Quality.cpp
   PUBLIC_DEPS puppet::base puppet::opencv)

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/image/Colour.hpp>
 #include <puppet/image/Lighting.hpp>
 #include <puppet/image/MaskOps.hpp>
 #include <puppet/image/Page.hpp>
@@ -211,6 +212,24 @@ TEST(Lighting, UnevenLightAndShadowsBecomeWhitePaper) {
     EXPECT_GT(*std::min_element(after.begin(), after.end()), 235.0);
     // Ink stays dark: the head outline at the top of the head.
     EXPECT_LT(g1(200, 450), 140);
+}
+
+}  // namespace
+}  // namespace puppet::image
+
+namespace puppet::image {
+namespace {
+
+TEST(Colour, LabMatchesOpenCv) {
+    cv::Mat3b img(64, 64);
+    cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
+    cv::Mat3b ours = bgrToLab(img), theirs;
+    cv::cvtColor(img, theirs, cv::COLOR_BGR2Lab);
+    cv::Mat diff;
+    cv::absdiff(ours, theirs, diff);
+    double worst = 0;
+    cv::minMaxLoc(diff.reshape(1), nullptr, &worst);
+    EXPECT_LE(worst, 2.0);
 }
 
 }  // namespace

@@ -174,7 +174,7 @@ int runAnnotate(int argc, char** argv) {
              {{"left", {{"present", a.leftFoot.present}, {"dir", name(a.leftFoot.dir)}}},
               {"right", {{"present", a.rightFoot.present}, {"dir", name(a.rightFoot.dir)}}}}},
             {"page", pageName(u->pageKind)},
-            {"confidence", r1(u->confidence * 100.0) / 100.0},
+            {"confidence", std::round(u->confidence * 100.0) / 100.0},
             {"warnings", u->warnings},
             {"image_size", {img->cols, img->rows}},
             {"drawing_size", {a.image.cols, a.image.rows}},

@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/image/Colour.hpp>
 #include <puppet/image/Lighting.hpp>
 
 namespace puppet::image {
@@ -57,8 +58,7 @@ PaperLight estimatePaperLight(const cv::Mat3b& page, const cv::Mat1b& paper) {
     // close to the local maximum over 15 cells (a sixth of the page: strokes and small filled
     // areas fall below it, a shadow or a light gradient hardly changes over it), and not dark
     // overall.
-    cv::Mat3b lab;
-    cv::cvtColor(s, lab, cv::COLOR_BGR2Lab);
+    const cv::Mat3b lab = bgrToLab(s);
     cv::Mat1b luma(small);
     cv::Mat1b colourless(small);
     for (int y = 0; y < s.rows; ++y) {

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/image/Colour.hpp>
 #include <puppet/image/MaskOps.hpp>
 #include <puppet/image/Page.hpp>
 #include <puppet/image/Template.hpp>
@@ -370,8 +371,7 @@ Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const Page
     const double sy = image.rows / static_cast<double>(small.rows);
 
     // Paper-likeness: bright and colourless (Lab, 8-bit: L 0..255, a and b centred at 128).
-    cv::Mat3b lab;
-    cv::cvtColor(small, lab, cv::COLOR_BGR2Lab);
+    const cv::Mat3b lab = bgrToLab(small);
     cv::Mat1b chroma(small.size());
     for (int y = 0; y < lab.rows; ++y) {
         const auto* l = lab.ptr<cv::Vec3b>(y);
