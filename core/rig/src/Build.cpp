@@ -296,6 +296,36 @@ cv::Rect applyFootFlip(const FootCut& cut, const VariantImages& base, VariantIma
     return dst | band;
 }
 
+// A reflected foot can leave specks apart from the figure (thin shins, resampling): a variant
+// keeps its largest 8-connected piece, in its mask, labels and textures alike.
+void keepLargestPiece(VariantImages& v) {
+    cv::Mat1i labels, stats;
+    cv::Mat centroids;
+    const int n = cv::connectedComponentsWithStats(v.mask, labels, stats, centroids, 8, CV_32S);
+    if (n <= 2) {
+        return;
+    }
+    int keep = 1;
+    for (int i = 2; i < n; ++i) {
+        if (stats(i, cv::CC_STAT_AREA) > stats(keep, cv::CC_STAT_AREA)) {
+            keep = i;
+        }
+    }
+    const bool sharedBack = v.back.data == v.front.data;
+    for (int y = 0; y < v.mask.rows; ++y) {
+        for (int x = 0; x < v.mask.cols; ++x) {
+            if (v.mask(y, x) && labels(y, x) != keep) {
+                v.mask(y, x) = 0;
+                v.segment(y, x) = -1;
+                v.front(y, x)[3] = 0;
+                if (!sharedBack) {
+                    v.back(y, x)[3] = 0;
+                }
+            }
+        }
+    }
+}
+
 // The bone field of a variant: the base field, with the reflected foot's pixels labelled as its
 // shin (at their mirror image's distance: the reflection runs along the shin). Saves a geodesic
 // pass per variant; the labels elsewhere do not change.
@@ -572,6 +602,9 @@ private:
                 if (flip) {
                     flips.emplace_back(&cuts[k], applyFootFlip(cuts[k], base, v));
                 }
+            }
+            if (!flips.empty()) {
+                keepLargestPiece(v);
             }
             variants.push_back(std::move(v));
             flipsOf.push_back(std::move(flips));
