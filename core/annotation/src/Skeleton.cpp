@@ -885,8 +885,23 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
         set(Joint::Hip, rootP);
         set(Joint::Torso, (shoulder[0] + shoulder[1]) / 2.0);
         fit.confidence = std::clamp((best.score - 4.0) / 5.0, 0.0, 1.0);
+        // Long ends left over are limbs a biped does not have (a third arm, a tail, the other
+        // pair of an animal's legs).
+        for (std::size_t i = 0; i < leaves.size(); ++i) {
+            const int l = leaves[i];
+            const bool used = l == best.head || l == best.arm[0] || l == best.arm[1] ||
+                              l == best.leg[0] || l == best.leg[1];
+            if (!used && reach[i] >= 0.2) {
+                ++fit.extraLimbs;
+            }
+        }
+        if (fit.extraLimbs > 0) {
+            fit.confidence *= fit.extraLimbs >= 2 ? 0.4 : 0.7;
+        }
         fit.note =
-            std::to_string(fit.ends) + " ends on the medial axis; head, hands and feet assigned";
+            std::to_string(fit.ends) + " ends on the medial axis; head, hands and feet assigned" +
+            (fit.extraLimbs ? "; " + std::to_string(fit.extraLimbs) + " more limb(s) than a biped"
+                            : "");
     } else {
         // Too few ends (a blob, arms against the body): a standing figure's proportions in the
         // mask's box.

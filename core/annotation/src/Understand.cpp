@@ -150,6 +150,11 @@ Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions
     u.confidence = fit->confidence;
     u.skeletonNote = fit->note;
     u.axis = fit->axis;
+    if (fit->fallback || fit->confidence < 0.2) {
+        u.warnings.push_back(
+            "this may not be a figure standing on two legs with two arms: the "
+            "skeleton is a best guess, please check the joints");
+    }
     a.leftFoot = {true, Dir::None};
     a.rightFoot = {true, Dir::None};
     u.ms.skeleton = msSince(t);

@@ -29,6 +29,7 @@ struct SkeletonFit {
     // a four-legged animal; the joints are still the best biped found).
     double confidence = 0.0;
     int ends = 0;           // ends of the medial axis after pruning (a biped has 5, often more)
+    int extraLimbs = 0;     // long ends left over: limbs a biped does not have
     bool fallback = false;  // too few ends: joints placed by the figure's proportions
     std::string note;       // for people: what was found
     // The medial axis after pruning, mask px (for the overlay): one polyline per branch.
