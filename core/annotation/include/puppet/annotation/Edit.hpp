@@ -22,7 +22,8 @@ enum class Side : std::uint8_t { Left, Right };  // the figure's own left/right 
 
 class EditHistory {
 public:
-    // `initial` must be valid (InvalidArgument from the edits otherwise, naming the problem).
+    // `initial` should be valid (validate()); an invalid one makes every edit fail with the
+    // validation's message until the problem is fixed by an edit that is itself valid.
     explicit EditHistory(Annotation initial, std::size_t maxSteps = 64);
 
     const Annotation& current() const { return states_[index_]; }
