@@ -194,7 +194,20 @@ Result<std::string> expand(std::string_view text, const Variables& vars) {
     std::size_t i = 0;
     while (i < text.size()) {
         if (text[i] == '$' && i + 1 < text.size() && text[i + 1] == '{') {
-            const std::size_t close = text.find('}', i + 2);
+            // The matching brace: a default may hold ${...} itself.
+            std::size_t close = std::string_view::npos;
+            int depth = 0;
+            for (std::size_t k = i + 2; k < text.size(); ++k) {
+                if (text[k] == '{' && k > 0 && text[k - 1] == '$') {
+                    ++depth;
+                } else if (text[k] == '}') {
+                    if (depth == 0) {
+                        close = k;
+                        break;
+                    }
+                    --depth;
+                }
+            }
             if (close == std::string_view::npos) {
                 return fail(Errc::ParseError, "unterminated ${ in \"" + std::string(text) + "\"");
             }

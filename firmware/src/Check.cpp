@@ -132,6 +132,24 @@ void Kiosk::Impl::refreshCheckCache() {
     check.drawing.bind();
 }
 
+Rect Kiosk::Impl::checkDrawingArea() const {
+    const float w = static_cast<float>(dev.display->width());
+    const float h = static_cast<float>(dev.display->height());
+    const float u = std::min(w, h) / 480.0f;
+    const auto tools = checkToolRects();
+    return {10, 10, tools[0].x - 30 * u, h - 20 - h / 8.0f - 10};
+}
+
+void Kiosk::Impl::layoutCheck() {
+    if (!current || !current->annotation) {
+        return;
+    }
+    const cv::Mat& img = current->annotation->image;
+    check.drawRect =
+        fitRect(static_cast<float>(img.cols), static_cast<float>(img.rows), checkDrawingArea());
+    check.scale = check.drawRect.w / static_cast<float>(std::max(1, img.cols));
+}
+
 void Kiosk::Impl::enterCheck(const std::string& why) {
     if (!current || !current->annotation) {
         // A gallery character has no annotation left to correct.
@@ -143,8 +161,16 @@ void Kiosk::Impl::enterCheck(const std::string& why) {
     check.selectedPart = -1;
     check.showWhenRebuilt = false;
     refreshCheckCache();
+    layoutCheck();
     clearStage();
-    enter(State::Check, why);
+    // Where the joints are on the screen, for the log (and the tests that correct them).
+    std::string where = "; joints on screen:";
+    for (int j = 0; j < kJointCount; ++j) {
+        const glm::vec2 p = toScreen(current->annotation->joints[static_cast<std::size_t>(j)]);
+        where += " " + std::string(kJointNames[static_cast<std::size_t>(j)]) + "@" +
+                 std::to_string(std::lround(p.x)) + "," + std::to_string(std::lround(p.y));
+    }
+    enter(State::Check, why + where);
 }
 
 bool Kiosk::Impl::applyEdit(annotation::Annotation edited, const std::string& what) {
@@ -525,9 +551,8 @@ void Kiosk::Impl::drawCheck(float w, float h) {
     }
     const annotation::Annotation& a = *current->annotation;
     const auto tools = checkToolRects();
-    const Rect area{10, 10, tools[0].x - 30 * u, static_cast<float>(h) - 20 - h / 8.0f - 10};
-    check.drawRect = painter.fit(check.drawing.ref, area, kWhite);
-    check.scale = check.drawRect.w / static_cast<float>(std::max(1, a.image.cols));
+    layoutCheck();
+    painter.quad(check.drawing.ref, check.drawRect, kWhite);
     const scene::TextureRef& white = pb.icon(Icon::White);
     // Segments: their boxes' split lines and facing arrows.
     for (std::size_t i = 0; i < a.segments.size() && i < check.segmentBoxes.size(); ++i) {

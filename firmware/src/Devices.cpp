@@ -23,34 +23,35 @@ namespace puppet::firmware {
 
 namespace {
 
-// A wooden table seen from above, no paper on it (what the camera sees before a drawing).
+// A table seen from above: a plain grey-brown surface, slightly mottled, no paper on it.
 cv::Mat emptyTable(int w, int h) {
-    cv::Mat3b m(h, w);
-    for (int y = 0; y < h; ++y) {
-        for (int x = 0; x < w; ++x) {
-            const double grain = 0.5 + 0.5 * std::sin(y * 0.09 + 3 * std::sin(x * 0.004));
-            const auto v = static_cast<std::uint8_t>(92 + 22 * grain);
-            m(y, x) = cv::Vec3b(static_cast<std::uint8_t>(v * 0.55),
-                                static_cast<std::uint8_t>(v * 0.8), v);
-        }
-    }
+    cv::Mat3b m(h, w, cv::Vec3b(62, 82, 104));
+    cv::Mat noise(h / 8 + 1, w / 8 + 1, CV_8UC3);
+    cv::randu(noise, cv::Scalar::all(0), cv::Scalar::all(12));
+    cv::Mat big;
+    cv::resize(noise, big, m.size(), 0, 0, cv::INTER_CUBIC);
+    cv::add(m, big, m);
     return m;
 }
 
-// An empty sheet of paper on that table, lit a little unevenly.
+// An empty sheet of paper filling most of the view, lit a little unevenly.
 cv::Mat blankSheet(int w, int h) {
     cv::Mat m = emptyTable(w, h);
     const cv::Point pts[4] = {
-        {w / 8, h / 10}, {w * 7 / 8, h / 12}, {w * 9 / 10, h * 9 / 10}, {w / 10, h * 11 / 12}};
+        {w / 14, h / 12}, {w * 13 / 14, h / 14}, {w * 15 / 16, h * 11 / 12}, {w / 16, h * 12 / 13}};
     cv::Mat1b sheet(h, w, std::uint8_t{0});
     cv::fillConvexPoly(sheet, pts, 4, cv::Scalar(255), cv::LINE_AA);
     cv::Mat3b& b = reinterpret_cast<cv::Mat3b&>(m);
     for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
-            if (sheet(y, x) > 127) {
-                const double light = 0.9 + 0.1 * (1.0 - static_cast<double>(x + y) / (w + h));
-                const auto v = static_cast<std::uint8_t>(248 * light);
-                b(y, x) = cv::Vec3b(static_cast<std::uint8_t>(v * 0.97), v, v);
+            const double k = sheet(y, x) / 255.0;
+            if (k > 0) {
+                const double light = 0.92 + 0.08 * (1.0 - static_cast<double>(x + y) / (w + h));
+                const cv::Vec3d paper(236 * light, 242 * light, 246 * light);
+                const cv::Vec3b t = b(y, x);
+                for (int c = 0; c < 3; ++c) {
+                    b(y, x)[c] = static_cast<std::uint8_t>(paper[c] * k + t[c] * (1 - k));
+                }
             }
         }
     }

@@ -128,9 +128,8 @@ std::int64_t unixMs() {
         .count();
 }
 
-// A 32 x 24 grey thumbnail, for "is this a different drawing" (reuses `out`).
-void thumb(const cv::Mat& bgr, cv::Mat1b& out) {
-    cv::Mat small;
+// A 32 x 24 grey thumbnail, for "is this a different drawing" (reuses `small` and `out`).
+void thumb(const cv::Mat& bgr, cv::Mat& small, cv::Mat1b& out) {
     cv::resize(bgr, small, {32, 24}, 0, 0, cv::INTER_AREA);
     cv::cvtColor(small, out, cv::COLOR_BGR2GRAY);
 }
@@ -499,15 +498,13 @@ void Kiosk::Impl::runScriptEvent(const ScriptEvent& e) {
             if (e.action == "show") {
                 // Laying a photo under the camera is the world's doing, not the kiosk's: the
                 // time to read it is not the kiosk's time.
-                const auto r0 = std::chrono::steady_clock::now();
+                const SimPause pause(simClock, !worker->busy());
                 if (auto st = dev.scriptCamera->show(e.name); !st) {
                     note("script: camera show failed: " + st.error().message);
                 }
-                simClock.exclude(std::chrono::steady_clock::now() - r0);
             } else if (e.action == "blank") {
-                const auto r0 = std::chrono::steady_clock::now();
+                const SimPause pause(simClock, !worker->busy());
                 dev.scriptCamera->blank();
-                simClock.exclude(std::chrono::steady_clock::now() - r0);
             } else if (e.action == "unplug") {
                 dev.scriptCamera->unplug();
             } else if (e.action == "plug") {
@@ -715,8 +712,8 @@ void Kiosk::Impl::tick() {
         return t - a;
     };
     const BehaviourSettings& k = opt.board.kiosk;
-    if (nextHeld && turnHeld && since(std::max(comboSince, stateSince)) >= kStaffHold &&
-        state != State::Staff) {
+    if (nextHeld && turnHeld && since(comboSince) >= kStaffHold && state != State::Staff &&
+        since(stateSince) > milliseconds(50)) {
         enterStaff("next and turn held");
         return;
     }
@@ -780,11 +777,13 @@ void Kiosk::Impl::capture(const std::string& why) {
     }
     ++captureSerial;
     captureAt = now();
-    enter(State::Capture, why);
+    enter(State::Capture, why + "; session " + std::to_string(captureSerial) + "; rss_kb " +
+                              std::to_string(memoryUse().rssKb));
     if (havePreview) {
         preview.pixels.copyTo(frozen.pixels);
         frozen.bind();
-        capturedThumb = currentThumb.clone();
+        currentThumb.copyTo(capturedThumb);
+        changedSinceCapture = false;
     }
     const std::uint64_t serial = captureSerial;
     auto st = dev.camera->captureStill(
@@ -988,11 +987,7 @@ void Kiosk::Impl::startShow() {
     showSaved = current->galleryId != 0;
     buildStage({current.get()}, true);
     showStartedAt = seconds();
-    const std::string clip = showClips[0]->name;
-    const double sinceCapture =
-        std::chrono::duration<double, std::milli>(now() - captureAt).count();
-    enter(State::Show, "clip " + clip + "; " + showDetail + "; capture to first frame " +
-                           std::to_string(std::lround(sinceCapture)) + " ms");
+    enter(State::Show, "clip " + showClips[0]->name + "; " + showDetail);
     lastInput = now();
 }
 
@@ -1152,7 +1147,7 @@ void Kiosk::Impl::onButton(const drivers::ButtonEvent& e) {
         playHeld = true;
     }
     if (nextHeld && turnHeld) {
-        comboSince = now();
+        comboSince = e.time;  // the later of the two presses (edge time, not delivery)
         comboArmed = true;
         return;
     }
@@ -1330,7 +1325,12 @@ void Kiosk::Impl::onPreview(const drivers::Frame& f) {
     }
     preview.dirty = true;
     havePreview = true;
-    thumb(f.bgr, currentThumb);
+    thumb(f.bgr, thumbScratch, currentThumb);
+    if (!changedSinceCapture && !capturedThumb.empty() &&
+        capturedThumb.size() == currentThumb.size()) {
+        cv::absdiff(capturedThumb, currentThumb, thumbDiff);
+        changedSinceCapture = cv::mean(thumbDiff)[0] > 14.0;
+    }
     const bool wanted = state == State::Attract || state == State::Scan || state == State::Show ||
                         state == State::Staff || state == State::Problem;
     if (!wanted || analyzing.load() || now() - lastAnalysis < milliseconds(150)) {
@@ -1371,6 +1371,17 @@ void Kiosk::Impl::onPageView(const PageView& v) {
 // --- frames ------------------------------------------------------------------------------------
 
 void Kiosk::Impl::frame() {
+    if (opt.frameProbe) {
+        opt.frameProbe(true, frameNo + 1, state);
+    }
+    struct ProbeEnd {
+        Kiosk::Impl* k;
+        ~ProbeEnd() {
+            if (k->opt.frameProbe) {
+                k->opt.frameProbe(false, k->frameNo, k->state);
+            }
+        }
+    } probeEnd{this};
     tick();
     if (!running) {
         return;
@@ -1402,21 +1413,20 @@ void Kiosk::Impl::frame() {
     ++frameNo;
     if (pendingShowEvent && state == State::Show) {
         pendingShowEvent = false;
-        events.add(ms(), name(State::Show), showDetail);
+        // The first animated frame is on the screen now.
+        const double sinceCapture =
+            std::chrono::duration<double, std::milli>(now() - captureAt).count();
+        events.add(ms(), name(State::Show),
+                   showDetail + "; capture to first frame " +
+                       std::to_string(std::lround(sinceCapture)) + " ms; frame " +
+                       std::to_string(frameNo));
         saveCurrent();  // after the first frame: the child sees the character first
     }
     if (recorder && opt.every > 0 && frameNo % static_cast<std::uint64_t>(opt.every) == 0 &&
         dev.display->canRead()) {
-        const auto r0 = std::chrono::steady_clock::now();
+        const SimPause pause(simClock, opt.simulatedTime && !worker->busy());
         display::Image& img = recorder->acquire();
-        if (dev.display->read(img)) {
-            recorder->submit(frameNo);
-        } else {
-            recorder->submit(0);
-        }
-        if (opt.simulatedTime && !worker->busy()) {
-            simClock.exclude(std::chrono::steady_clock::now() - r0);
-        }
+        recorder->submit(dev.display->read(img) ? frameNo : 0);
     }
     service->feed(now());
     if (opt.maxFrames > 0 && frameNo >= opt.maxFrames) {

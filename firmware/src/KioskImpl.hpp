@@ -167,6 +167,8 @@ struct Kiosk::Impl {
     bool applyEdit(annotation::Annotation edited, const std::string& what);
     void rebuild();
     void refreshCheckCache();
+    void layoutCheck();
+    Rect checkDrawingArea() const;
     void onRebuilt(std::uint64_t serial, Result<std::shared_ptr<CharacterAsset>> r);
     glm::vec2 toScreen(glm::dvec2 drawingPx) const;
     glm::dvec2 toDrawing(glm::vec2 screen) const;
@@ -228,7 +230,9 @@ struct Kiosk::Impl {
     std::array<cv::Point2f, 4> steadyCorners{};
     cv::Mat1b capturedThumb;  // 32x24 luma of the page at the last capture
     cv::Mat1b currentThumb;   // the same of the latest preview
-    OwnedTexture frozen;      // the frame shown while understanding
+    cv::Mat thumbScratch, thumbDiff;
+    bool changedSinceCapture = true;  // the camera saw something else since then
+    OwnedTexture frozen;              // the frame shown while understanding
     std::uint64_t captureSerial = 0;
     Instant captureAt{};
     std::shared_ptr<std::atomic<int>> progress = std::make_shared<std::atomic<int>>(0);

@@ -24,7 +24,9 @@ void chunk(std::vector<std::uint8_t>& out, const char* type, const std::uint8_t*
     put32(out, static_cast<std::uint32_t>(n));
     const std::size_t start = out.size();
     out.insert(out.end(), type, type + 4);
-    out.insert(out.end(), data, data + n);
+    if (n > 0) {
+        out.insert(out.end(), data, data + n);
+    }
     const auto crc = crc32(0, out.data() + start, static_cast<uInt>(n + 4));
     put32(out, static_cast<std::uint32_t>(crc));
 }
@@ -70,16 +72,18 @@ bool writePng(const std::filesystem::path& file, const display::Image& img,
         return false;
     }
     out.clear();
-    const std::uint8_t sig[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
-    out.insert(out.end(), sig, sig + 8);
-    std::vector<std::uint8_t> ihdr;
-    put32(ihdr, static_cast<std::uint32_t>(w));
-    put32(ihdr, static_cast<std::uint32_t>(h));
-    for (std::uint8_t b :
-         {std::uint8_t{8}, std::uint8_t{2}, std::uint8_t{0}, std::uint8_t{0}, std::uint8_t{0}}) {
-        ihdr.push_back(b);
+    static constexpr std::uint8_t kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+    for (const std::uint8_t b : kSignature) {
+        out.push_back(b);
     }
-    chunk(out, "IHDR", ihdr.data(), ihdr.size());
+    std::uint8_t ihdr[13] = {};
+    for (int k = 0; k < 4; ++k) {
+        ihdr[k] = static_cast<std::uint8_t>(w >> (24 - 8 * k));
+        ihdr[4 + k] = static_cast<std::uint8_t>(h >> (24 - 8 * k));
+    }
+    ihdr[8] = 8;  // bits per channel
+    ihdr[9] = 2;  // RGB
+    chunk(out, "IHDR", ihdr, sizeof ihdr);
     chunk(out, "IDAT", packed.data(), n);
     chunk(out, "IEND", nullptr, 0);
     std::ofstream f(file, std::ios::binary);
@@ -98,6 +102,8 @@ Result<std::unique_ptr<Recorder>> Recorder::open(const std::filesystem::path& di
     std::unique_ptr<Recorder> r(new Recorder());
     r->frames_ = frames;
     r->pool_.resize(std::max<std::size_t>(buffers, 2));
+    r->queue_.resize(r->pool_.size());
+    r->free_.reserve(r->pool_.size());
     for (std::size_t i = 0; i < r->pool_.size(); ++i) {
         r->free_.push_back(i);
     }
@@ -130,7 +136,8 @@ void Recorder::submit(std::uint64_t number) {
         if (acquired_ == SIZE_MAX) {
             return;
         }
-        queue_.emplace_back(acquired_, number);
+        queue_[(queueHead_ + queued_) % queue_.size()] = {acquired_, number};
+        ++queued_;
         acquired_ = SIZE_MAX;
     }
     changed_.notify_all();
@@ -139,7 +146,7 @@ void Recorder::submit(std::uint64_t number) {
 void Recorder::flush() {
     std::unique_lock lock(mutex_);
     changed_.wait(lock, [this] {
-        return queue_.empty() && free_.size() + (acquired_ != SIZE_MAX ? 1 : 0) == pool_.size();
+        return queued_ == 0 && free_.size() + (acquired_ != SIZE_MAX ? 1 : 0) == pool_.size();
     });
 }
 
@@ -161,12 +168,13 @@ void Recorder::run() {
         std::pair<std::size_t, std::uint64_t> job;
         {
             std::unique_lock lock(mutex_);
-            changed_.wait(lock, [this] { return stop_ || !queue_.empty(); });
-            if (queue_.empty()) {
+            changed_.wait(lock, [this] { return stop_ || queued_ > 0; });
+            if (queued_ == 0) {
                 return;
             }
-            job = queue_.front();
-            queue_.pop_front();
+            job = queue_[queueHead_];
+            queueHead_ = (queueHead_ + 1) % queue_.size();
+            --queued_;
         }
         const display::Image& img = pool_[job.first];
         char name[32];

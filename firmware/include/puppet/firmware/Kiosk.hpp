@@ -19,6 +19,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -53,6 +54,9 @@ struct KioskOptions {
     std::uint64_t maxFrames = 0;   // stop after this many frames (0: run until quit)
     int every = 1;                 // write every Nth frame (0: none)
     bool simulatedTime = false;    // the SimClock (implied by a script)
+    // Tests: called on the loop's thread as each frame begins (true) and ends (false), with the
+    // frame's number and the state (to count what a frame allocates).
+    std::function<void(bool begin, std::uint64_t frame, State state)> frameProbe;
 };
 
 // Exit codes of run().

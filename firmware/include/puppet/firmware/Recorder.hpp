@@ -7,7 +7,6 @@
 
 #include <condition_variable>
 #include <cstdint>
-#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <string>
@@ -50,7 +49,9 @@ private:
     std::filesystem::path frames_;
     std::vector<display::Image> pool_;
     std::vector<std::size_t> free_;
-    std::deque<std::pair<std::size_t, std::uint64_t>> queue_;  // buffer, frame number
+    // Queued frames: a ring of (buffer, frame number), as long as the pool (never grows).
+    std::vector<std::pair<std::size_t, std::uint64_t>> queue_;
+    std::size_t queueHead_ = 0, queued_ = 0;
     std::size_t acquired_ = SIZE_MAX;
     mutable std::mutex mutex_;
     std::condition_variable changed_;

@@ -1,0 +1,514 @@
+// Whole sessions of the shipped program on the simulated board (board/sim): real photos from the
+// shared data, the kiosk's own scripted devices, events.jsonl and frames checked afterwards.
+
+#include <algorithm>
+#include <csignal>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <sys/socket.h>
+#include <sys/un.h>
+#include <sys/wait.h>
+#include <thread>
+#include <unistd.h>
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <puppet/testing/TestData.hpp>
+
+#include "support/Session.hpp"
+
+namespace puppet::testing {
+namespace {
+
+namespace fs = std::filesystem;
+
+const std::string kChar4 = "animated-drawings/characters/char4/original_img.png";
+
+std::string press(int ms, const std::string& button = "play") {
+    return std::to_string(ms) + " button " + button + " press\n" + std::to_string(ms + 100) +
+           " button " + button + " release\n";
+}
+
+fs::path asset(const std::string& name) {
+    return fs::path(PUPPET_TEST_ASSETS_DIR) / name;
+}
+
+// Latency of one session: capture event -> the first show event after it.
+std::optional<std::int64_t> latency(const Session& s, std::size_t from = 0) {
+    const KioskEvent* cap = s.find("capture", {}, from);
+    if (cap == nullptr) {
+        return std::nullopt;
+    }
+    const KioskEvent* show = s.find("show", "first frame", s.indexOf(cap));
+    if (show == nullptr) {
+        return std::nullopt;
+    }
+    return show->tMs - cap->tMs;
+}
+
+// Mean absolute difference of two frames over their middle (where the characters are).
+double middleDifference(const fs::path& a, const fs::path& b) {
+    const cv::Mat x = cv::imread(a.string()), y = cv::imread(b.string());
+    if (x.empty() || y.empty() || x.size() != y.size()) {
+        return -1;
+    }
+    const cv::Rect mid(x.cols / 4, 0, x.cols / 2, x.rows * 3 / 4);
+    cv::Mat d;
+    cv::absdiff(x(mid), y(mid), d);
+    const cv::Scalar m = cv::mean(d);
+    return (m[0] + m[1] + m[2]) / 3;
+}
+
+fs::path framePath(const Session& s, std::int64_t n) {
+    char name[32];
+    std::snprintf(name, sizeof name, "%05lld.png", static_cast<long long>(n));
+    return s.out / "frames" / name;
+}
+
+TEST(KioskSession, HappyPathFromARealPhotoToADancingCharacter) {
+    PUPPET_REQUIRE_DATA(photo, kChar4);
+    const auto out = freshDir("happy");
+    const Session s = runSession("0 camera show " + photo.string() + "\n" + press(1500) +
+                                     press(7000, "next") + "12000 quit\n",
+                                 out);
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    EXPECT_EQ(s.states(), "attract>capture>understanding>show>stopped") << s.dump();
+    const KioskEvent* cap = s.find("capture");
+    ASSERT_NE(cap, nullptr) << s.dump();
+    EXPECT_GE(cap->tMs, 1500);
+    EXPECT_LT(cap->tMs, 2300) << "the press must capture at once";
+    const KioskEvent* understanding = s.find("understanding");
+    ASSERT_NE(understanding, nullptr);
+    EXPECT_NE(understanding->detail.find("3024x4032"), std::string::npos) << understanding->detail;
+    const KioskEvent* show = s.find("show", "first frame");
+    ASSERT_NE(show, nullptr) << s.dump();
+    const auto lat = latency(s);
+    ASSERT_TRUE(lat);
+    std::printf("capture to first animated frame: %lld ms\n", static_cast<long long>(*lat));
+    RecordProperty("latency_ms", static_cast<int>(*lat));
+    // It joined the gallery, and "next" changed the motion.
+    EXPECT_NE(s.find("show", "saved to the gallery as entry 1"), nullptr) << s.dump();
+    EXPECT_NE(s.find("show", "clip dance"), nullptr) << s.dump();
+    std::size_t entries = 0;
+    for (const auto& f : fs::directory_iterator(out / "gallery")) {
+        entries += f.path().extension() == ".ppg";
+    }
+    EXPECT_EQ(entries, 1u);
+    // Dancing: frames of the show differ from each other where the character is.
+    const auto first = numberAfter(show->detail, "; frame ");
+    ASSERT_TRUE(first) << show->detail;
+    const auto f0 = static_cast<std::int64_t>(*first);
+    ASSERT_TRUE(fs::exists(framePath(s, f0 + 10))) << framePath(s, f0 + 10);
+    ASSERT_TRUE(fs::exists(framePath(s, f0 + 40)));
+    EXPECT_GT(middleDifference(framePath(s, f0 + 10), framePath(s, f0 + 40)), 1.0)
+        << "the character does not move";
+    EXPECT_GT(s.frames(), 100u);
+}
+
+TEST(KioskSession, ABlankPageThenARetryThatWorks) {
+    PUPPET_REQUIRE_DATA(photo, kChar4);
+    const auto out = freshDir("blank");
+    const Session s =
+        runSession("0 camera blank\n" + press(1000) + "5000 camera show " + photo.string() + "\n" +
+                       press(6000) + press(7500) + "15000 quit\n",
+                   out, framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* problem = s.find("problem");
+    ASSERT_NE(problem, nullptr) << s.dump();
+    EXPECT_TRUE(problem->detail.rfind("no_figure", 0) == 0 ||
+                problem->detail.rfind("no_page", 0) == 0)
+        << problem->detail;
+    // The way back (play) leads to the live preview, then play again captures the drawing.
+    const KioskEvent* back = s.find("scan", "way back", s.indexOf(problem));
+    ASSERT_NE(back, nullptr) << s.dump();
+    const KioskEvent* cap = s.find("capture", {}, s.indexOf(back));
+    ASSERT_NE(cap, nullptr) << s.dump();
+    EXPECT_NE(s.find("show", "first frame", s.indexOf(cap)), nullptr) << s.dump();
+}
+
+TEST(KioskSession, TheCameraUnpluggedDuringTheScanAndPluggedBack) {
+    PUPPET_REQUIRE_DATA(photo, kChar4);
+    const auto out = freshDir("unplug");
+    const Session s = runSession(press(500, "next") + "1500 camera unplug\n" + press(2500) +
+                                     "4000 camera plug\n4200 camera show " + photo.string() + "\n" +
+                                     press(5500) + "13000 quit\n",
+                                 out, framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* scan = s.find("scan");
+    ASSERT_NE(scan, nullptr) << s.dump();
+    const KioskEvent* gone = s.find("problem", "camera_gone", s.indexOf(scan));
+    ASSERT_NE(gone, nullptr) << s.dump();
+    EXPECT_GE(gone->tMs, 1500);
+    // Play while the camera is gone keeps the picture (nothing to capture with) ...
+    EXPECT_GT(s.indexOf(s.find("capture", {}, s.indexOf(gone))),
+              s.indexOf(s.find("scan", "camera back")));
+    // ... and the camera's return goes back to the scan.
+    const KioskEvent* back = s.find("scan", "camera back", s.indexOf(gone));
+    ASSERT_NE(back, nullptr) << s.dump();
+    EXPECT_GE(back->tMs, 4000);
+    const KioskEvent* cap = s.find("capture", {}, s.indexOf(back));
+    ASSERT_NE(cap, nullptr) << s.dump();
+    EXPECT_NE(s.find("show", "first frame", s.indexOf(cap)), nullptr) << s.dump();
+}
+
+// A power cut while the gallery writes the third character, at several system calls of that
+// write; after a restart every earlier character is there and loads, and the new one is either
+// complete or absent (never half there).
+class PowerCut : public ::testing::TestWithParam<int> {};
+
+TEST_P(PowerCut, WhileTheGalleryIsWrittenEveryEarlierCharacterSurvives) {
+    PUPPET_REQUIRE_DATA(photo, kChar4);
+    const fs::path demo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(demo)) << demo;
+    const int cutAfter = GetParam();
+    const auto gallery = freshDir("powercut-gallery-" + std::to_string(cutAfter));
+    SessionOptions o;
+    o.env["PUPPET_GALLERY_DIR"] = gallery.string();
+    o.args = {"--every", "0"};
+    // Two characters saved.
+    const Session a =
+        runSession("0 camera show " + demo.string() + "\n" + press(800) + "6000 camera show " +
+                       photo.string() + "\n" + press(6500) + "13000 quit\n",
+                   freshDir("powercut-a-" + std::to_string(cutAfter)), o);
+    ASSERT_EQ(a.exitCode, 0) << a.dump();
+    ASSERT_EQ(a.count("show", "saved to the gallery"), 2u) << a.dump();
+    // The third: the power goes `cutAfter` file-system calls into its save.
+    const Session b =
+        runSession("0 camera show " + photo.string() + "\n" + press(800) + "900 power cut " +
+                       std::to_string(cutAfter) + "\n" + "15000 quit\n",
+                   freshDir("powercut-b-" + std::to_string(cutAfter)), o);
+    EXPECT_EQ(b.exitCode, 137) << b.dump();
+    EXPECT_EQ(b.find("stopped"), nullptr);
+    EXPECT_EQ(b.count("show", "saved to the gallery"), 0u) << b.dump();
+    // The restart.
+    const Session c =
+        runSession("3000 quit\n", freshDir("powercut-c-" + std::to_string(cutAfter)), o);
+    ASSERT_EQ(c.exitCode, 0) << c.dump();
+    const KioskEvent* loaded = c.find("attract", "gallery loaded");
+    ASSERT_NE(loaded, nullptr) << c.dump();
+    const auto n = numberAfter(loaded->detail, "gallery loaded ");
+    const auto total = numberAfter(loaded->detail, " of ");
+    ASSERT_TRUE(n && total) << loaded->detail;
+    EXPECT_EQ(*n, *total) << "every entry loads: " << loaded->detail;
+    EXPECT_TRUE(*total == 2 || *total == 3) << loaded->detail;
+    EXPECT_EQ(loaded->detail.find("problems"), std::string::npos) << loaded->detail;
+    std::size_t temps = 0;
+    for (const auto& f : fs::directory_iterator(gallery)) {
+        temps += f.path().filename().string().rfind(".tmp", 0) == 0;
+    }
+    EXPECT_EQ(temps, 0u) << "temporary files are cleaned up on open";
+    EXPECT_FALSE(fs::exists(gallery / "quarantine") && !fs::is_empty(gallery / "quarantine"));
+}
+
+INSTANTIATE_TEST_SUITE_P(AtSyscall, PowerCut, ::testing::Values(1, 3, 5));
+
+TEST(KioskSession, EveryProblemIsAWordlessPictureWithAWayBack) {
+    PUPPET_REQUIRE_DATA(photo, kChar4);
+    const auto dir = freshDir("problems");
+    // Photos a child could bring: far too dark, badly blurred.
+    cv::Mat img = cv::imread(photo.string());
+    ASSERT_FALSE(img.empty());
+    cv::resize(img, img, {}, 0.5, 0.5, cv::INTER_AREA);
+    cv::Mat dark = img * 0.04;
+    cv::Mat blurred;
+    cv::GaussianBlur(img, blurred, {0, 0}, 14);
+    cv::imwrite((dir / "dark.jpg").string(), dark);
+    cv::imwrite((dir / "blurred.jpg").string(), blurred);
+    const Session s = runSession(
+        "0 camera show " + (dir / "dark.jpg").string() + "\n" + press(600) + "4000 camera show " +
+            (dir / "blurred.jpg").string() + "\n" + press(4500) + press(5200) + "9000 quit\n",
+        dir / "out", framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    ASSERT_GE(s.count("problem"), 2u) << s.dump();
+    const KioskEvent* first = s.find("problem");
+    EXPECT_EQ(first->detail.rfind("too_dark", 0), 0u) << s.dump();
+    const KioskEvent* second = s.find("problem", {}, s.indexOf(first) + 1);
+    ASSERT_NE(second, nullptr);
+    EXPECT_EQ(second->detail.rfind("blurred", 0), 0u) << s.dump();
+    // Each had a way back (play), and the kiosk ended where it should: never stuck.
+    EXPECT_NE(s.find("scan", "way back from too_dark"), nullptr) << s.dump();
+}
+
+// N sessions in a row on one kiosk (two small drawings laid alternately, play pressed with each
+// new one): every one reaches its show, and the resident memory stays flat. PUPPET_LONG_TESTS=1
+// runs the full 200.
+TEST(KioskSession, ManySessionsInARowWithSteadyMemory) {
+    PUPPET_REQUIRE_DATA(a, "animated-drawings/characters/char1/texture.png");
+    PUPPET_REQUIRE_DATA(b, "animated-drawings/characters/char2/texture.png");
+    const char* lng = std::getenv("PUPPET_LONG_TESTS");
+    const int n = lng != nullptr && *lng == '1' ? 200 : 24;
+    std::string script;
+    int t = 500;
+    for (int i = 0; i < n; ++i) {
+        script += std::to_string(t) + " camera show " + (i % 2 ? b : a).string() + "\n";
+        script += press(t + 800);
+        t += 2600;
+    }
+    script += std::to_string(t + 500) + " quit\n";
+    const Session s = runSession(script, freshDir("many"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    std::vector<double> rss;
+    for (const auto& e : s.events) {
+        if (e.state == "capture") {
+            if (auto r = numberAfter(e.detail, "rss_kb ")) {
+                rss.push_back(*r);
+            }
+        }
+    }
+    EXPECT_EQ(static_cast<int>(s.count("show", "first frame")), n) << s.dump();
+    ASSERT_EQ(static_cast<int>(rss.size()), n) << s.dump();
+    const auto stopped = s.find("stopped");
+    ASSERT_NE(stopped, nullptr);
+    const double peak = numberAfter(stopped->detail, "peak_rss_kb ").value_or(0);
+    // Steady: the last third of the sessions uses no more than the second third plus a margin.
+    const auto third = rss.size() / 3;
+    const double mid = *std::max_element(rss.begin() + static_cast<std::ptrdiff_t>(third),
+                                         rss.begin() + static_cast<std::ptrdiff_t>(2 * third));
+    const double last =
+        *std::max_element(rss.begin() + static_cast<std::ptrdiff_t>(2 * third), rss.end());
+    std::printf(
+        "%d sessions: rss at session 1 %.0f kB, max of the middle third %.0f kB, of the "
+        "last third %.0f kB, peak %.0f kB\n",
+        n, rss.front(), mid, last, peak);
+    RecordProperty("sessions", n);
+    RecordProperty("peak_rss_kb", static_cast<int>(peak));
+    EXPECT_LT(last, mid + 24 * 1024) << "memory grows session after session";
+}
+
+// The median capture-to-first-animated-frame time for the 12-megapixel photo (a blank sheet in
+// between, so each press lays a new drawing).
+TEST(KioskSession, ScanToFirstAnimatedFrameUnderTwoSecondsForA12MegapixelPhoto) {
+    PUPPET_REQUIRE_DATA(photo, kChar4);
+    constexpr int kRuns = 5;
+    std::string script;
+    int t = 500;
+    for (int i = 0; i < kRuns; ++i) {
+        script += std::to_string(t) + " camera show " + photo.string() + "\n" + press(t + 1000);
+        script += std::to_string(t + 5000) + " camera blank\n";
+        t += 7000;
+    }
+    script += std::to_string(t) + " quit\n";
+    const Session s = runSession(script, freshDir("latency"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    std::vector<std::int64_t> lat;
+    std::size_t from = 0;
+    while (const KioskEvent* cap = s.find("capture", {}, from)) {
+        const auto l = latency(s, s.indexOf(cap));
+        if (!l) {
+            break;
+        }
+        lat.push_back(*l);
+        from = s.indexOf(cap) + 1;
+    }
+    ASSERT_EQ(static_cast<int>(lat.size()), kRuns) << s.dump();
+    std::vector<std::int64_t> sorted = lat;
+    std::sort(sorted.begin(), sorted.end());
+    const std::int64_t median = sorted[kRuns / 2];
+    std::string all;
+    for (auto l : lat) {
+        all += std::to_string(l) + " ";
+    }
+    std::printf("capture to first animated frame (ms): %s; median %lld\n", all.c_str(),
+                static_cast<long long>(median));
+    RecordProperty("median_latency_ms", static_cast<int>(median));
+    EXPECT_LT(median, 2000);
+}
+
+// --- the helper's corrections ----------------------------------------------------------------
+
+// "name@x,y" pairs from the check event's detail.
+std::optional<std::pair<float, float>> jointOnScreen(const std::string& detail,
+                                                     const std::string& name) {
+    const std::regex re(name + "@([0-9.]+),([0-9.]+)");
+    std::smatch m;
+    if (!std::regex_search(detail, m, re)) {
+        return std::nullopt;
+    }
+    return std::pair{std::stof(m[1]), std::stof(m[2])};
+}
+
+TEST(KioskSession, AHelperCorrectsTheFigureOnTheCheckScreen) {
+    // The project's own demo drawing (a girl in a wide dress: room to move a joint about).
+    const fs::path photo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(photo)) << photo;
+    const auto dir = freshDir("check");
+    // The simulated board, told to always show the check screen.
+    std::string json = readAll(sourceDir() / "board" / "sim" / "board.json");
+    json = std::regex_replace(json, std::regex("\"check_screen\": \"auto\""),
+                              "\"check_screen\": \"always\"");
+    json = std::regex_replace(json, std::regex("\"\\$\\{build_assets\\}\""),
+                              "\"" + std::string(PUPPET_TEST_ASSETS_DIR) + "\"");
+    fs::create_directories(dir / "board");
+    {
+        std::ofstream f(dir / "board" / "board.json");
+        f << json;
+    }
+    SessionOptions o;
+    o.board = dir / "board";
+    o.args = {"--every", "0"};
+    // First find where the joints are on the screen.
+    const Session probe = runSession(
+        "0 camera show " + photo.string() + "\n" + press(500) + "5000 quit\n", dir / "probe", o);
+    ASSERT_EQ(probe.exitCode, 0) << probe.dump();
+    const KioskEvent* check = probe.find("check");
+    ASSERT_NE(check, nullptr) << probe.dump();
+    const auto torso = jointOnScreen(check->detail, "torso");
+    const auto foot = jointOnScreen(check->detail, "left_foot");
+    const auto hip = jointOnScreen(check->detail, "hip");
+    ASSERT_TRUE(torso && foot && hip) << check->detail;
+    auto at = [](std::pair<float, float> p, float dx = 0, float dy = 0) {
+        return std::to_string(static_cast<int>(p.first + dx)) + " " +
+               std::to_string(static_cast<int>(p.second + dy));
+    };
+    // Tools (right column, 800x480): joints, feet, segments, parts, undo.
+    const float s = std::min(480 / 6.5f, 800 * 0.1f);
+    auto tool = [&](int i) {
+        return std::to_string(static_cast<int>(800 - 2.2f * s + s / 2)) + " " +
+               std::to_string(static_cast<int>(10 + static_cast<float>(i) * s * 1.05f + s / 2));
+    };
+    std::string script = "0 camera show " + photo.string() + "\n" + press(500);
+    // Between the torso and the hip is dress: the torso moves a little down and stays inside.
+    const float dy = std::max(20.0f, (hip->second - torso->second) / 3);
+    script += "4000 touch drag " + at(*torso) + " " + at(*torso, 0, dy) + "\n";
+    script += "5500 touch drag " + at(*torso, 0, dy) + " 2 470\n";  // off the figure: refused
+    script += "7000 touch tap " + tool(1) + "\n";
+    script += "7500 touch tap " + at(*foot) + "\n";
+    script += "9000 touch tap " + tool(2) + "\n";
+    script += "9500 touch drag " + at(*hip, -140, -12) + " " + at(*hip, 140, -12) + "\n";
+    script += "11000 touch tap " + tool(4) + "\n";  // undo the split
+    script += press(13000);
+    script += "19000 quit\n";
+    const Session c = runSession(script, dir / "edit", o);
+    ASSERT_EQ(c.exitCode, 0) << c.dump();
+    EXPECT_NE(c.find("check", "correction: joint torso moved"), nullptr) << c.dump();
+    EXPECT_NE(c.find("check", "correction refused"), nullptr) << c.dump();
+    EXPECT_NE(c.find("check", "correction: left foot faces"), nullptr) << c.dump();
+    EXPECT_NE(c.find("check", "correction: split at y"), nullptr) << c.dump();
+    EXPECT_NE(c.find("check", "correction undone"), nullptr) << c.dump();
+    EXPECT_GE(c.count("check", "rig rebuilt"), 3u) << c.dump();
+    const KioskEvent* show = c.find("show", "first frame");
+    ASSERT_NE(show, nullptr) << c.dump();
+    EXPECT_GE(show->tMs, 13000);
+}
+
+TEST(KioskSession, TheCheckScreenGoesOnByItself) {
+    PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char5/image.png");  // six arms
+    const Session s =
+        runSession("0 camera show " + photo.string() + "\n" + press(500) + "16000 quit\n",
+                   freshDir("check-timeout"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    // Unsure of a six-armed figure: the check first (or a friendly refusal), never stuck.
+    const KioskEvent* check = s.find("check");
+    const KioskEvent* problem = s.find("problem");
+    ASSERT_TRUE(check != nullptr || problem != nullptr || s.find("show", "first frame") != nullptr)
+        << s.dump();
+    if (check != nullptr) {
+        const KioskEvent* show = s.find("show", "first frame", s.indexOf(check));
+        ASSERT_NE(show, nullptr) << s.dump();
+        EXPECT_GE(show->tMs - check->tMs, 8000 - 100);  // the board's check_timeout_ms
+    }
+}
+
+// --- staff, service ---------------------------------------------------------------------------
+
+TEST(KioskSession, TheHiddenStaffScreen) {
+    const Session s = runSession(
+        "500 touch hold 20 20 3500\n"
+        "5000 touch tap 164 99\n"   // clip set: the next one
+        "5600 touch tap 400 99\n"   // clear the gallery: once ...
+        "6000 touch tap 400 99\n"   // ... twice
+        "6600 touch tap 400 252\n"  // logs and versions
+        "7200 touch tap 400 240\n"  // back to the tiles
+        "7800 touch tap 635 252\n"  // leave
+        "9000 button next press\n9050 button turn press\n12500 button next release\n"
+        "12550 button turn release\n14000 quit\n",
+        freshDir("staff"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* staff = s.find("staff", "long press in the corner");
+    ASSERT_NE(staff, nullptr) << s.dump();
+    EXPECT_GE(staff->tMs, 3500);
+    EXPECT_NE(s.find("staff", "staff chose the clip set dance"), nullptr) << s.dump();
+    EXPECT_NE(s.find("staff", "staff cleared the gallery"), nullptr) << s.dump();
+    EXPECT_NE(s.find("attract", "staff left"), nullptr) << s.dump();
+    EXPECT_NE(s.find("staff", "next and turn held"), nullptr) << s.dump();
+}
+
+TEST(KioskSession, SigtermStopsCleanly) {
+    const auto out = freshDir("sigterm");
+    {
+        std::ofstream f(out / "session.txt");
+        f << "600000 quit\n";
+    }
+    const pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+        const std::string board = (sourceDir() / "board" / "sim").string();
+        const std::string script = (out / "session.txt").string();
+        const std::string o = out.string();
+        freopen("/dev/null", "w", stderr);
+        execl(PUPPET_KIOSK_BIN, PUPPET_KIOSK_BIN, "--board", board.c_str(), "--script",
+              script.c_str(), "--out", o.c_str(), "--every", "0", static_cast<char*>(nullptr));
+        _exit(127);
+    }
+    std::this_thread::sleep_for(std::chrono::seconds(4));
+    kill(pid, SIGTERM);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 0);
+    const std::string all = readAll(out / "events.jsonl");
+    EXPECT_NE(all.find("\"state\": \"stopped\", \"detail\": \"signal SIGTERM"), std::string::npos)
+        << all;
+}
+
+TEST(KioskSession, NotifiesSystemdAndFeedsTheWatchdog) {
+    const auto out = freshDir("notify");
+    const std::string sock = (out / "notify.sock").string();
+    const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
+    ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    SessionOptions o;
+    o.env["NOTIFY_SOCKET"] = sock;
+    o.env["WATCHDOG_USEC"] = "300000";
+    o.args = {"--every", "0"};
+    const Session s = runSession("4000 quit\n", out / "run", o);
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    std::string got;
+    char buf[512];
+    ssize_t n = 0;
+    while ((n = recv(fd, buf, sizeof buf, 0)) > 0) {
+        got += std::string(buf, static_cast<std::size_t>(n)) + "|";
+    }
+    close(fd);
+#if PUPPET_HAVE_SYSTEMD
+    EXPECT_NE(got.find("READY=1"), std::string::npos) << got;
+    EXPECT_NE(got.find("WATCHDOG=1"), std::string::npos) << got;
+    EXPECT_NE(got.find("STOPPING=1"), std::string::npos) << got;
+#else
+    GTEST_SKIP() << "built without libsystemd";
+#endif
+}
+
+TEST(KioskSession, BadScriptsAndBoardsAreRefusedWithTheReason) {
+    const auto out = freshDir("bad");
+    const Session s = runSession("10 quit\n5 quit\n", out);
+    EXPECT_EQ(s.exitCode, 2);
+    EXPECT_NE(s.log.find("line 2"), std::string::npos) << s.log;
+    SessionOptions o;
+    o.board = out / "no-board";
+    const Session b = runSession("10 quit\n", out / "b", o);
+    EXPECT_EQ(b.exitCode, 1);
+    EXPECT_NE(b.log.find("no board config"), std::string::npos) << b.log;
+}
+
+}  // namespace
+}  // namespace puppet::testing
