@@ -12,3 +12,7 @@ if(TARGET puppet AND PUPPET_BUILD_TESTS)
   target_compile_definitions(rig_cli_tests PRIVATE PUPPET_CLI="$<TARGET_FILE:puppet>")
   add_dependencies(rig_cli_tests puppet)
 endif()
+# Drawing understanding of the real photos, then their rigs (a few seconds per photo).
+puppet_test(rig_photo_tests LABEL integration
+  SOURCES PhotoRigTest.cpp
+  DEPS puppet::rig puppet::annotation puppet::image)

@@ -42,6 +42,10 @@ inline double segmentDistance(glm::dvec2 p, glm::dvec2 a, glm::dvec2 b) {
 // Spec A7 for one variant: centroids in the mask; no degenerate or inverted triangles; minimum
 // angle >= 20 degrees; Hausdorff distance between the mesh boundary and the mask contour
 // <= 1.5 px; handles are vertices (on the view's keypoints for the base variant).
+inline bool HasFailure() {
+    return ::testing::Test::HasFailure();
+}
+
 inline void expectValidMesh(const Rig& rig, const View& view, const Variant& var,
                             const BuildReport& report, double minAngleDeg = 20.0) {
     const Mesh& m = var.mesh;
@@ -62,6 +66,10 @@ inline void expectValidMesh(const Rig& rig, const View& view, const Variant& var
         const int x = static_cast<int>(std::lround(c.x)), y = static_cast<int>(std::lround(c.y));
         if (x < 0 || y < 0 || x >= mask.cols || y >= mask.rows || !mask(y, x)) {
             ++outside;
+            ADD_FAILURE() << "centroid (" << c.x << ", " << c.y << ") of triangle ("
+                          << toTex(m.rest[t[0]]).x << "," << toTex(m.rest[t[0]]).y << ") ("
+                          << toTex(m.rest[t[1]]).x << "," << toTex(m.rest[t[1]]).y << ") ("
+                          << toTex(m.rest[t[2]]).x << "," << toTex(m.rest[t[2]]).y << ")";
         }
     }
     EXPECT_EQ(outside, 0) << "triangle centroids outside the mask";
@@ -156,7 +164,11 @@ inline void expectValidMesh(const Rig& rig, const View& view, const Variant& var
         EXPECT_LT(b, kJointCount);
         EXPECT_NE(b, index(Joint::Root));
     }
-    (void)report;
+    if (HasFailure()) {
+        for (const auto& n : report.notes) {
+            ADD_FAILURE() << "build note: " << n;
+        }
+    }
 }
 
 // Parts that move (translate != None on them or an ancestor part) and static parts that hide on

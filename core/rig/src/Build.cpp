@@ -611,6 +611,48 @@ private:
         }
         r_.feetMs += msSince(t0);
 
+        // Diagonal pinches of the masks are joined by a pixel (contour, textures and labels
+        // alike) so that the mesh's polygon is simple and lies within the mask.
+        for (auto& v : variants) {
+            std::vector<cv::Point> added;
+            if (detail::joinPinches(v.mask, added) == 0) {
+                continue;
+            }
+            for (const cv::Point& p : added) {
+                // The colour of the pixel's mask neighbours.
+                cv::Vec4d f(0, 0, 0, 0), b(0, 0, 0, 0);
+                int n = 0;
+                std::int16_t seg = -1;
+                for (int k = 0; k < 4; ++k) {
+                    const cv::Point q = p + cv::Point(k == 0   ? -1
+                                                      : k == 1 ? 1
+                                                               : 0,
+                                                      k == 2   ? -1
+                                                      : k == 3 ? 1
+                                                               : 0);
+                    if (q.x < 0 || q.y < 0 || q.x >= v.mask.cols || q.y >= v.mask.rows ||
+                        !v.mask(q) || q == p) {
+                        continue;
+                    }
+                    f += cv::Vec4d(v.front(q)[0], v.front(q)[1], v.front(q)[2], 255);
+                    b += cv::Vec4d(v.back(q)[0], v.back(q)[1], v.back(q)[2], 255);
+                    seg = v.segment(q);
+                    ++n;
+                }
+                if (n > 0) {
+                    for (int ch = 0; ch < 3; ++ch) {
+                        v.front(p)[ch] = cv::saturate_cast<std::uint8_t>(f[ch] / n);
+                        v.back(p)[ch] = cv::saturate_cast<std::uint8_t>(b[ch] / n);
+                    }
+                }
+                v.front(p)[3] = 255;
+                v.back(p)[3] = 255;
+                v.segment(p) = seg;
+            }
+            r_.notes.push_back(std::string(name(vi.side)) + " view: joined " +
+                               std::to_string(added.size()) + " diagonal pinch(es) of a mask");
+        }
+
         // --- one placement for every texture of the view ---
         cv::Mat1b uni(vi.mask.size(), std::uint8_t(0));
         for (const auto& v : variants) {

@@ -83,6 +83,10 @@ bool boneAt(const BoneField& f, glm::dvec2 p, int radius, std::uint8_t& label, f
 // Spec 2.6: the contour of a mask, simplified, sharp corners trimmed, keypoints inserted, a
 // constrained Delaunay quality mesh in C coordinates. Keypoints outside the mask within snapPx
 // move onto its boundary (a new ring vertex); farther ones are dropped (handle -1).
+// Pieces of a mask that touch at a corner only (a diagonal pinch) make its contour touch itself:
+// each pinch gets one more pixel (listed in `added`). Returns the number of pixels added.
+int joinPinches(cv::Mat1b& mask, std::vector<cv::Point>& added);
+
 struct MeshRequest {
     const cv::Mat1b* mask = nullptr;  // local px
     cv::Point areaTl;                 // drawing px of mask pixel (0, 0)

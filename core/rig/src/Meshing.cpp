@@ -1,6 +1,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <string>
 
@@ -24,8 +25,10 @@ namespace {
 
 using Ring = std::vector<glm::dvec2>;
 
-constexpr double kSharpDeg = 28;  // convex corners sharper than this are trimmed (spec 2.6 A7)
-constexpr double kTrimPx = 1.0;   // how far along each edge a sharp corner is cut
+constexpr double kSharpDeg = 28;       // convex corners sharper than this are trimmed (spec 2.6 A7)
+constexpr double kTrimPx = 1.0;        // how far along each edge a sharp corner is cut
+constexpr double kMaxOutsidePx = 0.3;  // how far a simplified edge may pass outside pixel
+                                       // centres (a diagonal staircase: 0.35 px)
 
 double cross2(glm::dvec2 a, glm::dvec2 b) {
     return a.x * b.y - a.y * b.x;
@@ -61,6 +64,127 @@ Ring trimSharpCorners(const Ring& r, bool domainLeft, int& trimmed) {
             ++trimmed;
         } else {
             out.push_back(v);
+        }
+    }
+    return out;
+}
+
+// A contour traced through a one-pixel-wide spur runs out and back over the same pixel centres
+// (A, S1, S2, S1, A): not a simple polygon at any tolerance. The spur is dropped (its pixels stay
+// within the mask's squares: at most its length off the polygon).
+Ring removeSpurs(Ring ring) {
+    for (int pass = 0; pass < 2; ++pass) {  // the second pass closes spurs across the seam
+        Ring out;
+        out.reserve(ring.size());
+        for (const glm::dvec2& p : ring) {
+            if (!out.empty() && out.back() == p) {
+                continue;
+            }
+            if (out.size() >= 2 && out[out.size() - 2] == p) {
+                out.pop_back();  // the spur's tip; p is already on top
+                continue;
+            }
+            out.push_back(p);
+        }
+        while (out.size() >= 2 && out.front() == out.back()) {
+            out.pop_back();
+        }
+        if (out.size() == ring.size()) {
+            return out;
+        }
+        // Rotate so that a spur split by the start is contiguous in the next pass.
+        std::rotate(out.begin(), out.begin() + static_cast<std::ptrdiff_t>(out.size() / 2),
+                    out.end());
+        ring = std::move(out);
+    }
+    return ring;
+}
+
+// A one-pixel bridge between two blobs is visited twice by the contour (once along each side):
+// each visit moves a quarter pixel outward, leaving a 0.5 px wide neck instead of a touching
+// point (still within the pixel squares).
+void separateTouchingVertices(Ring& ring, bool domainLeft) {
+    std::map<std::pair<double, double>, int> seen;
+    std::vector<std::size_t> touching;
+    for (std::size_t i = 0; i < ring.size(); ++i) {
+        if (++seen[{ring[i].x, ring[i].y}] == 2) {
+            touching.push_back(i);
+        }
+    }
+    if (touching.empty()) {
+        return;
+    }
+    const std::size_t n = ring.size();
+    Ring moved = ring;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (seen[{ring[i].x, ring[i].y}] < 2) {
+            continue;
+        }
+        const glm::dvec2 t = ring[(i + 1) % n] - ring[(i + n - 1) % n];
+        const double len = glm::length(t);
+        if (len <= 0) {
+            continue;
+        }
+        // Outward: right of the direction when the domain is on the left.
+        const glm::dvec2 out = (domainLeft ? glm::dvec2(t.y, -t.x) : glm::dvec2(-t.y, t.x)) / len;
+        moved[i] = ring[i] + 0.25 * out;
+    }
+    ring = std::move(moved);
+}
+
+// Douglas-Peucker on a closed ring of pixel centres (spec 2.6) with a one-sided tolerance: a
+// chord may cut into the figure by `epsIn` but pass outside its pixel centres by `epsOut` only,
+// so that the polygon stays within the mask's pixel squares (every triangle's centroid then
+// lies on a mask pixel, A7). `domainLeft`: the figure is left of the ring's direction.
+Ring simplifyRing(const Ring& ring, bool domainLeft, double epsIn, double epsOut) {
+    const std::size_t n = ring.size();
+    if (n < 4) {
+        return ring;
+    }
+    // Start from the first point and the point farthest from it.
+    std::size_t far = 0;
+    double farD = -1;
+    for (std::size_t i = 1; i < n; ++i) {
+        const double d = glm::length(ring[i] - ring[0]);
+        if (d > farD) {
+            farD = d;
+            far = i;
+        }
+    }
+    std::vector<std::uint8_t> keep(n, 0);
+    keep[0] = keep[far] = 1;
+    std::vector<std::pair<std::size_t, std::size_t>> stack{{0, far}, {far, n}};
+    while (!stack.empty()) {
+        const auto [a, b] = stack.back();  // chain a..b (b == n: back to 0)
+        stack.pop_back();
+        const glm::dvec2 pa = ring[a], pb = ring[b % n];
+        const glm::dvec2 ab = pb - pa;
+        const double len = glm::length(ab);
+        double worst = 1.0;  // violation ratio |d| / tolerance; split only above 1
+        std::size_t at = 0;
+        for (std::size_t k = a + 1; k < b; ++k) {
+            const glm::dvec2 ap = ring[k] - pa;
+            double d = len > 0 ? cross2(ab, ap) / len : glm::length(ap);
+            if (!domainLeft) {
+                d = -d;
+            }
+            // d > 0: the chain point is on the figure side, so the chord passes outside it.
+            const double ratio = d > 0 ? d / epsOut : -d / epsIn;
+            if (ratio > worst) {
+                worst = ratio;
+                at = k;
+            }
+        }
+        if (at > 0) {
+            keep[at] = 1;
+            stack.emplace_back(a, at);
+            stack.emplace_back(at, b);
+        }
+    }
+    Ring out;
+    for (std::size_t i = 0; i < n; ++i) {
+        if (keep[i]) {
+            out.push_back(ring[i]);
         }
     }
     return out;
@@ -139,15 +263,19 @@ Result<std::vector<Ring>> contourRings(const cv::Mat1b& mask, const MeshRequest&
     const glm::dvec2 tl(req.areaTl.x, req.areaTl.y);
     std::vector<Ring> rings;
     for (std::size_t k = 0; k < raw.size(); ++k) {
+        Ring full;
+        full.reserve(raw[k]->size());
+        for (const auto& p : *raw[k]) {
+            full.push_back(toC(glm::dvec2(p.x, p.y) + tl, req.rootPx));
+        }
+        full = removeSpurs(std::move(full));
+        // The outer ring's domain is its inside; a hole's domain is outside it.
+        const bool domainLeft = (signedArea(full) > 0) == (k == 0);
+        separateTouchingVertices(full, domainLeft);
         Ring ring;
         bool simple = false;
         for (double eps = req.simplifyPx; eps >= 0.2 && !simple; eps *= 0.5) {
-            std::vector<cv::Point> approx;
-            cv::approxPolyDP(*raw[k], approx, eps, true);
-            ring.clear();
-            for (const auto& p : approx) {
-                ring.push_back(toC(glm::dvec2(p.x, p.y) + tl, req.rootPx));
-            }
+            ring = simplifyRing(full, domainLeft, eps, std::min(eps, kMaxOutsidePx));
             simple = ring.size() >= 3 && triangulate::isSimple(ring);
         }
         if (!simple) {
@@ -163,6 +291,30 @@ Result<std::vector<Ring>> contourRings(const cv::Mat1b& mask, const MeshRequest&
 }
 
 }  // namespace
+
+int joinPinches(cv::Mat1b& mask, std::vector<cv::Point>& added) {
+    int total = 0;
+    for (int pass = 0; pass < 4; ++pass) {
+        int n = 0;
+        for (int y = 0; y + 1 < mask.rows; ++y) {
+            for (int x = 0; x + 1 < mask.cols; ++x) {
+                const bool a = mask(y, x), b = mask(y, x + 1), c = mask(y + 1, x),
+                           d = mask(y + 1, x + 1);
+                if ((a && d && !b && !c) || (b && c && !a && !d)) {
+                    const cv::Point p(a ? x + 1 : x, y);
+                    mask(p) = 255;
+                    added.push_back(p);
+                    ++n;
+                }
+            }
+        }
+        total += n;
+        if (n == 0) {
+            break;
+        }
+    }
+    return total;
+}
 
 Result<MeshResult> meshMask(const MeshRequest& req) {
     MeshResult out;

@@ -176,6 +176,7 @@ public:
                 mirrorPart(p);
             }
         }
+        joinPinches();
         for (std::size_t i = 0; i < v_.segmentDir.size(); ++i) {
             if (v_.segmentDir[i] == bad) {
                 return fail(Errc::Internal, "segment " + std::to_string(a_.segments[i].id) +
@@ -263,6 +264,35 @@ private:
             v_.partDir[i] = a_.parts[i].dir;
         }
         return {};
+    }
+
+    // The view's mask with its diagonal pinches joined (detail::joinPinches): the added pixels
+    // take their mask neighbours' colour and segment.
+    void joinPinches() {
+        std::vector<cv::Point> added;
+        detail::joinPinches(v_.mask, added);
+        for (const cv::Point& p : added) {
+            cv::Vec3d c(0, 0, 0);
+            int n = 0;
+            for (const cv::Point d :
+                 {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1), cv::Point(0, 1)}) {
+                const cv::Point q = p + d;
+                if (q.x < 0 || q.y < 0 || q.x >= v_.mask.cols || q.y >= v_.mask.rows ||
+                    !v_.mask(q) || v_.rgba(q)[3] == 0) {
+                    continue;
+                }
+                c += cv::Vec3d(v_.rgba(q)[0], v_.rgba(q)[1], v_.rgba(q)[2]);
+                v_.segment(p) = v_.segment(q);
+                ++n;
+            }
+            if (n > 0) {
+                c /= n;
+                v_.rgba(p) = cv::Vec4b(cv::saturate_cast<std::uint8_t>(c[0]),
+                                       cv::saturate_cast<std::uint8_t>(c[1]),
+                                       cv::saturate_cast<std::uint8_t>(c[2]), 255);
+            }
+            v_.rgba(p)[3] = 255;
+        }
     }
 
     // Spec 2.2 step 2: the segment, its child segments, its parts and its keypoints.
