@@ -611,11 +611,12 @@ private:
         }
         r_.feetMs += msSince(t0);
 
-        // Diagonal pinches of the masks are joined by a pixel (contour, textures and labels
-        // alike) so that the mesh's polygon is simple and lies within the mask.
+        // Thin parts and diagonal pinches of the variant masks made by reflected feet are
+        // regularized (mask, textures and labels alike) so that the mesh's polygon is simple and
+        // lies within the mask; the view's own mask already is (buildView).
         for (auto& v : variants) {
             std::vector<cv::Point> added;
-            if (detail::joinPinches(v.mask, added) == 0) {
+            if (detail::regularizeMask(v.mask, added) == 0) {
                 continue;
             }
             for (const cv::Point& p : added) {
@@ -649,8 +650,8 @@ private:
                 v.back(p)[3] = 255;
                 v.segment(p) = seg;
             }
-            r_.notes.push_back(std::string(name(vi.side)) + " view: joined " +
-                               std::to_string(added.size()) + " diagonal pinch(es) of a mask");
+            r_.notes.push_back(std::string(name(vi.side)) + " view: added " +
+                               std::to_string(added.size()) + " pixel(s) to thin parts of a mask");
         }
 
         // --- one placement for every texture of the view ---

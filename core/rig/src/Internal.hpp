@@ -87,6 +87,11 @@ bool boneAt(const BoneField& f, glm::dvec2 p, int radius, std::uint8_t& label, f
 // each pinch gets one more pixel (listed in `added`). Returns the number of pixels added.
 int joinPinches(cv::Mat1b& mask, std::vector<cv::Point>& added);
 
+// One-pixel-thin parts of a mask (pixels in no 2 x 2 block of it) trace as contours that run over
+// the same pixel centres twice: they are thickened to 3 x 3, then pinches joined. The pixels
+// added are listed; returns their number.
+int regularizeMask(cv::Mat1b& mask, std::vector<cv::Point>& added);
+
 struct MeshRequest {
     const cv::Mat1b* mask = nullptr;  // local px
     cv::Point areaTl;                 // drawing px of mask pixel (0, 0)

@@ -25,10 +25,8 @@ namespace {
 
 using Ring = std::vector<glm::dvec2>;
 
-constexpr double kSharpDeg = 28;       // convex corners sharper than this are trimmed (spec 2.6 A7)
-constexpr double kTrimPx = 1.0;        // how far along each edge a sharp corner is cut
-constexpr double kMaxOutsidePx = 0.3;  // how far a simplified edge may pass outside pixel
-                                       // centres (a diagonal staircase: 0.35 px)
+constexpr double kSharpDeg = 28;  // convex corners sharper than this are trimmed (spec 2.6 A7)
+constexpr double kTrimPx = 1.0;   // how far along each edge a sharp corner is cut
 
 double cross2(glm::dvec2 a, glm::dvec2 b) {
     return a.x * b.y - a.y * b.x;
@@ -132,16 +130,13 @@ void separateTouchingVertices(Ring& ring, bool domainLeft) {
     ring = std::move(moved);
 }
 
-// Douglas-Peucker on a closed ring of pixel centres (spec 2.6) with a one-sided tolerance: a
-// chord may cut into the figure by `epsIn` but pass outside its pixel centres by `epsOut` only,
-// so that the polygon stays within the mask's pixel squares (every triangle's centroid then
-// lies on a mask pixel, A7). `domainLeft`: the figure is left of the ring's direction.
-Ring simplifyRing(const Ring& ring, bool domainLeft, double epsIn, double epsOut) {
+// Douglas-Peucker on a closed ring of pixel centres (spec 2.6) that keeps the `forced` points
+// (the meshing loop forces the pixel centres its slivers overhang, see meshMask).
+Ring simplifyRing(const Ring& ring, double eps, const std::vector<std::uint8_t>& forced) {
     const std::size_t n = ring.size();
     if (n < 4) {
         return ring;
     }
-    // Start from the first point and the point farthest from it.
     std::size_t far = 0;
     double farD = -1;
     for (std::size_t i = 1; i < n; ++i) {
@@ -151,27 +146,31 @@ Ring simplifyRing(const Ring& ring, bool domainLeft, double epsIn, double epsOut
             far = i;
         }
     }
-    std::vector<std::uint8_t> keep(n, 0);
+    std::vector<std::uint8_t> keep = forced;
+    keep.resize(n, 0);
     keep[0] = keep[far] = 1;
-    std::vector<std::pair<std::size_t, std::size_t>> stack{{0, far}, {far, n}};
+    std::vector<std::pair<std::size_t, std::size_t>> stack;  // chains a..b (b == n: back to 0)
+    for (std::size_t a = 0; a < n;) {
+        std::size_t b = a + 1;
+        while (b < n && !keep[b]) {
+            ++b;
+        }
+        stack.emplace_back(a, b);
+        a = b;
+    }
     while (!stack.empty()) {
-        const auto [a, b] = stack.back();  // chain a..b (b == n: back to 0)
+        const auto [a, b] = stack.back();
         stack.pop_back();
         const glm::dvec2 pa = ring[a], pb = ring[b % n];
         const glm::dvec2 ab = pb - pa;
         const double len = glm::length(ab);
-        double worst = 1.0;  // violation ratio |d| / tolerance; split only above 1
+        double worst = eps;
         std::size_t at = 0;
         for (std::size_t k = a + 1; k < b; ++k) {
             const glm::dvec2 ap = ring[k] - pa;
-            double d = len > 0 ? cross2(ab, ap) / len : glm::length(ap);
-            if (!domainLeft) {
-                d = -d;
-            }
-            // d > 0: the chain point is on the figure side, so the chord passes outside it.
-            const double ratio = d > 0 ? d / epsOut : -d / epsIn;
-            if (ratio > worst) {
-                worst = ratio;
+            const double d = len > 0 ? std::abs(cross2(ab, ap)) / len : glm::length(ap);
+            if (d > worst) {
+                worst = d;
                 at = k;
             }
         }
@@ -227,8 +226,14 @@ bool insideRing(const Ring& r, glm::dvec2 p) {
     return in;
 }
 
-// Contour rings of the largest piece of the mask (local px), simplified with Douglas-Peucker.
-Result<std::vector<Ring>> contourRings(const cv::Mat1b& mask, const MeshRequest& req,
+// The contour chains of the largest piece of the mask and its holes, in C coordinates, with
+// spurs dropped and one-pixel bridges split.
+struct Chain {
+    Ring points;
+    std::vector<std::uint8_t> forced;  // points every simplification keeps
+};
+
+Result<std::vector<Chain>> traceChains(const cv::Mat1b& mask, const MeshRequest& req,
                                        std::vector<std::string>& notes) {
     std::vector<std::vector<cv::Point>> contours;
     std::vector<cv::Vec4i> hierarchy;
@@ -261,21 +266,36 @@ Result<std::vector<Ring>> contourRings(const cv::Mat1b& mask, const MeshRequest&
         }
     }
     const glm::dvec2 tl(req.areaTl.x, req.areaTl.y);
-    std::vector<Ring> rings;
+    std::vector<Chain> chains;
     for (std::size_t k = 0; k < raw.size(); ++k) {
-        Ring full;
-        full.reserve(raw[k]->size());
+        Chain c;
+        c.points.reserve(raw[k]->size());
         for (const auto& p : *raw[k]) {
-            full.push_back(toC(glm::dvec2(p.x, p.y) + tl, req.rootPx));
+            c.points.push_back(toC(glm::dvec2(p.x, p.y) + tl, req.rootPx));
         }
-        full = removeSpurs(std::move(full));
+        c.points = removeSpurs(std::move(c.points));
+        if (c.points.size() < 3) {
+            continue;
+        }
         // The outer ring's domain is its inside; a hole's domain is outside it.
-        const bool domainLeft = (signedArea(full) > 0) == (k == 0);
-        separateTouchingVertices(full, domainLeft);
+        const bool domainLeft = (signedArea(c.points) > 0) == (k == 0);
+        separateTouchingVertices(c.points, domainLeft);
+        c.forced.assign(c.points.size(), 0);
+        chains.push_back(std::move(c));
+    }
+    return chains;
+}
+
+// Simplified rings (the tolerance halves until a ring is simple); holes that stay self-touching
+// are dropped, an outer ring that does is an error.
+Result<std::vector<Ring>> simplifyChains(const std::vector<Chain>& chains, const MeshRequest& req,
+                                         std::vector<std::string>& notes) {
+    std::vector<Ring> rings;
+    for (std::size_t k = 0; k < chains.size(); ++k) {
         Ring ring;
         bool simple = false;
         for (double eps = req.simplifyPx; eps >= 0.2 && !simple; eps *= 0.5) {
-            ring = simplifyRing(full, domainLeft, eps, std::min(eps, kMaxOutsidePx));
+            ring = simplifyRing(chains[k].points, eps, chains[k].forced);
             simple = ring.size() >= 3 && triangulate::isSimple(ring);
         }
         if (!simple) {
@@ -291,6 +311,45 @@ Result<std::vector<Ring>> contourRings(const cv::Mat1b& mask, const MeshRequest&
 }
 
 }  // namespace
+
+int regularizeMask(cv::Mat1b& mask, std::vector<cv::Point>& added) {
+    // Thin pixels: in no 2 x 2 block of the mask.
+    const int w = mask.cols, h = mask.rows;
+    auto in = [&](int x, int y) {
+        return x >= 0 && y >= 0 && x < w && y < h && mask(y, x);
+    };
+    std::vector<cv::Point> thin;
+    for (int y = 0; y < h; ++y) {
+        for (int x = 0; x < w; ++x) {
+            if (!mask(y, x)) {
+                continue;
+            }
+            bool block = false;
+            for (int dy = -1; dy <= 0 && !block; ++dy) {
+                for (int dx = -1; dx <= 0 && !block; ++dx) {
+                    block = in(x + dx, y + dy) && in(x + dx + 1, y + dy) &&
+                            in(x + dx, y + dy + 1) && in(x + dx + 1, y + dy + 1);
+                }
+            }
+            if (!block) {
+                thin.emplace_back(x, y);
+            }
+        }
+    }
+    const std::size_t before = added.size();
+    for (const cv::Point& p : thin) {
+        for (int dy = -1; dy <= 1; ++dy) {
+            for (int dx = -1; dx <= 1; ++dx) {
+                const cv::Point q = p + cv::Point(dx, dy);
+                if (q.x >= 0 && q.y >= 0 && q.x < w && q.y < h && !mask(q)) {
+                    mask(q) = 255;
+                    added.push_back(q);
+                }
+            }
+        }
+    }
+    return static_cast<int>(added.size() - before) + joinPinches(mask, added);
+}
 
 int joinPinches(cv::Mat1b& mask, std::vector<cv::Point>& added) {
     int total = 0;
@@ -316,21 +375,24 @@ int joinPinches(cv::Mat1b& mask, std::vector<cv::Point>& added) {
     return total;
 }
 
-Result<MeshResult> meshMask(const MeshRequest& req) {
-    MeshResult out;
-    auto ringsOr = contourRings(*req.mask, req, out.notes);
+namespace {
+
+struct Polygonized {
+    std::vector<Ring> rings;
+    std::array<glm::dvec2, kJointCount> points{};  // NaN: not a handle
+    std::vector<std::string> notes;
+};
+
+// Spec 2.6 steps 2-3: simplified rings, sharp corners trimmed, keypoints inside, snapped onto
+// the boundary (as ring vertices) or dropped.
+Result<Polygonized> polygonize(const std::vector<Chain>& chains, const MeshRequest& req) {
+    Polygonized out;
+    auto ringsOr = simplifyChains(chains, req, out.notes);
     if (!ringsOr) {
-        // A contour that touches itself (one-pixel bridges): open the mask and try once more.
-        cv::Mat1b opened;
-        cv::morphologyEx(*req.mask, opened, cv::MORPH_OPEN,
-                         cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
-        ringsOr = contourRings(opened, req, out.notes);
-        if (!ringsOr) {
-            return tl::unexpected(ringsOr.error());
-        }
-        out.notes.push_back("mesh: opened the mask (3x3) to get a simple contour");
+        return tl::unexpected(ringsOr.error());
     }
-    std::vector<Ring> rings = std::move(*ringsOr);
+    std::vector<Ring>& rings = out.rings;
+    rings = std::move(*ringsOr);
     int trimmed = 0;
     {
         const bool outerCcw = signedArea(rings[0]) > 0;
@@ -347,9 +409,7 @@ Result<MeshResult> meshMask(const MeshRequest& req) {
     if (trimmed > 0) {
         out.notes.push_back("mesh: trimmed " + std::to_string(trimmed) + " sharp corner(s)");
     }
-
-    // Keypoints: inside (and not hugging the boundary), snapped onto it, or dropped.
-    std::array<glm::dvec2, kJointCount> pts{};
+    std::array<glm::dvec2, kJointCount>& pts = out.points;
     struct Insert {
         std::size_t ring, seg;
         double t;
@@ -399,31 +459,99 @@ Result<MeshResult> meshMask(const MeshRequest& req) {
             continue;
         }
         const Nearest n = nearestOnRings(rings, pts[ju]);
+        if (n.dist >= 1e-9) {
+            continue;
+        }
         for (const Ring& r : rings) {
             for (const auto& v : r) {
-                if (glm::length(v - pts[ju]) < 0.5 && n.dist < 1e-9) {
+                if (glm::length(v - pts[ju]) < 0.5) {
                     pts[ju] = v;  // the ring vertex standing in for a snapped point
                 }
             }
         }
     }
+    return out;
+}
 
-    triangulate::Polygon poly;
-    poly.outer = rings[0];
-    poly.holes.assign(rings.begin() + 1, rings.end());
+}  // namespace
+
+Result<MeshResult> meshMask(const MeshRequest& req) {
+    MeshResult out;
+    auto chainsOr = traceChains(*req.mask, req, out.notes);
+    if (chainsOr) {
+        if (auto probe = simplifyChains(*chainsOr, req, out.notes); !probe) {
+            chainsOr = tl::unexpected(probe.error());
+        }
+    }
+    if (!chainsOr) {
+        // A contour that touches itself in a way not repaired: open the mask and try once more.
+        cv::Mat1b opened;
+        cv::morphologyEx(*req.mask, opened, cv::MORPH_OPEN,
+                         cv::getStructuringElement(cv::MORPH_RECT, {3, 3}));
+        chainsOr = traceChains(opened, req, out.notes);
+        if (!chainsOr) {
+            return tl::unexpected(chainsOr.error());
+        }
+        out.notes.push_back("mesh: opened the mask (3x3) to get a simple contour");
+    }
+    std::vector<Chain> chains = std::move(*chainsOr);
     triangulate::Options opt;
     opt.minAngleDeg = req.minAngleDeg;
     opt.maxEdge = req.maxEdgePx;
-    auto mesh = triangulate::triangulate(poly, pts, opt);
-    if (!mesh) {
-        return tl::unexpected(mesh.error());
+    // A simplified edge can overhang a concave run of pixel centres by up to the tolerance, and
+    // a thin triangle there can have its centroid off the mask (A7): such a run's overhung
+    // pixel centre is then kept as a vertex and the polygon meshed again.
+    const cv::Rect all(0, 0, req.mask->cols, req.mask->rows);
+    const glm::dvec2 tl(req.areaTl.x, req.areaTl.y);
+    for (int attempt = 0;; ++attempt) {
+        auto poly = polygonize(chains, req);
+        if (!poly) {
+            return tl::unexpected(poly.error());
+        }
+        triangulate::Polygon polygon;
+        polygon.outer = poly->rings[0];
+        polygon.holes.assign(poly->rings.begin() + 1, poly->rings.end());
+        auto mesh = triangulate::triangulate(polygon, poly->points, opt);
+        if (!mesh) {
+            return tl::unexpected(mesh.error());
+        }
+        std::vector<glm::dvec2> off;
+        for (const auto& t : mesh->triangles) {
+            const glm::dvec2 c =
+                (mesh->vertices[t[0]] + mesh->vertices[t[1]] + mesh->vertices[t[2]]) / 3.0;
+            const glm::dvec2 l = toPx(c, req.rootPx) - tl;
+            const cv::Point q(static_cast<int>(std::lround(l.x)),
+                              static_cast<int>(std::lround(l.y)));
+            if (!all.contains(q) || !(*req.mask)(q)) {
+                off.push_back(c);
+            }
+        }
+        bool forcedMore = false;
+        for (const glm::dvec2& c : off) {
+            // Every pixel centre of the contour near the stray centroid becomes a vertex.
+            for (auto& chain : chains) {
+                for (std::size_t i = 0; i < chain.points.size(); ++i) {
+                    if (!chain.forced[i] && glm::length(chain.points[i] - c) <= 2.0) {
+                        chain.forced[i] = 1;
+                        forcedMore = true;
+                    }
+                }
+            }
+        }
+        if (off.empty() || !forcedMore || attempt == 6) {
+            if (!off.empty()) {
+                out.notes.push_back("mesh: " + std::to_string(off.size()) +
+                                    " triangle centroid(s) off the mask");
+            }
+            out.notes.insert(out.notes.end(), poly->notes.begin(), poly->notes.end());
+            out.rest = std::move(mesh->vertices);
+            out.triangles = std::move(mesh->triangles);
+            for (std::size_t ju = 0; ju < out.handle.size(); ++ju) {
+                out.handle[ju] = mesh->pointVertex[ju];
+            }
+            return out;
+        }
     }
-    out.rest = std::move(mesh->vertices);
-    out.triangles = std::move(mesh->triangles);
-    for (std::size_t ju = 0; ju < pts.size(); ++ju) {
-        out.handle[ju] = mesh->pointVertex[ju];
-    }
-    return out;
 }
 
 }  // namespace puppet::rig::detail

@@ -176,7 +176,7 @@ public:
                 mirrorPart(p);
             }
         }
-        joinPinches();
+        regularize();
         for (std::size_t i = 0; i < v_.segmentDir.size(); ++i) {
             if (v_.segmentDir[i] == bad) {
                 return fail(Errc::Internal, "segment " + std::to_string(a_.segments[i].id) +
@@ -266,31 +266,42 @@ private:
         return {};
     }
 
-    // The view's mask with its diagonal pinches joined (detail::joinPinches): the added pixels
-    // take their mask neighbours' colour and segment.
-    void joinPinches() {
+    // The view's mask regularized (detail::regularizeMask: no one-pixel-thin parts, no diagonal
+    // pinches): the added pixels take their mask neighbours' colour and segment.
+    void regularize() {
         std::vector<cv::Point> added;
-        detail::joinPinches(v_.mask, added);
-        for (const cv::Point& p : added) {
-            cv::Vec3d c(0, 0, 0);
-            int n = 0;
-            for (const cv::Point d :
-                 {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1), cv::Point(0, 1)}) {
-                const cv::Point q = p + d;
-                if (q.x < 0 || q.y < 0 || q.x >= v_.mask.cols || q.y >= v_.mask.rows ||
-                    !v_.mask(q) || v_.rgba(q)[3] == 0) {
+        detail::regularizeMask(v_.mask, added);
+        // Added pixels may neighbour each other: fill from labelled neighbours until done.
+        std::vector<cv::Point> pending = added;
+        for (int pass = 0; pass < 8 && !pending.empty(); ++pass) {
+            std::vector<cv::Point> left;
+            for (const cv::Point& p : pending) {
+                cv::Vec3d c(0, 0, 0);
+                int n = 0;
+                for (const cv::Point d :
+                     {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1), cv::Point(0, 1),
+                      cv::Point(-1, -1), cv::Point(1, 1), cv::Point(-1, 1), cv::Point(1, -1)}) {
+                    const cv::Point q = p + d;
+                    if (q.x < 0 || q.y < 0 || q.x >= v_.mask.cols || q.y >= v_.mask.rows ||
+                        !v_.mask(q) || v_.rgba(q)[3] == 0) {
+                        continue;
+                    }
+                    c += cv::Vec3d(v_.rgba(q)[0], v_.rgba(q)[1], v_.rgba(q)[2]);
+                    v_.segment(p) = v_.segment(q);
+                    ++n;
+                }
+                if (n == 0) {
+                    left.push_back(p);
                     continue;
                 }
-                c += cv::Vec3d(v_.rgba(q)[0], v_.rgba(q)[1], v_.rgba(q)[2]);
-                v_.segment(p) = v_.segment(q);
-                ++n;
-            }
-            if (n > 0) {
                 c /= n;
                 v_.rgba(p) = cv::Vec4b(cv::saturate_cast<std::uint8_t>(c[0]),
                                        cv::saturate_cast<std::uint8_t>(c[1]),
                                        cv::saturate_cast<std::uint8_t>(c[2]), 255);
             }
+            pending = std::move(left);
+        }
+        for (const cv::Point& p : pending) {
             v_.rgba(p)[3] = 255;
         }
     }
