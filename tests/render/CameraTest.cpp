@@ -1,6 +1,7 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
+#include <unistd.h>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
@@ -80,7 +81,8 @@ TEST(Camera, PathPassesThroughItsKeysAndClampsAtTheEnds) {
 }
 
 TEST(Camera, PathFileParsesWithComments) {
-    const auto file = std::filesystem::path(::testing::TempDir()) / "path.txt";
+    const auto file = std::filesystem::path(::testing::TempDir()) /
+                      ("camera-path-" + std::to_string(::getpid()) + ".txt");
     {
         std::ofstream out(file);
         out << "# t yaw pitch distance height\n0 0 10 3.3\n\n5 360 10 3.3 0.6  # a full turn\n";

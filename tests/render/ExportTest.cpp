@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <unistd.h>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -24,7 +25,8 @@ namespace {
 namespace fs = std::filesystem;
 
 fs::path tempDir(const std::string& name) {
-    const fs::path d = fs::path(::testing::TempDir()) / ("puppet-export-" + name);
+    const fs::path d = fs::path(::testing::TempDir()) /
+                       ("puppet-export-" + name + "-" + std::to_string(::getpid()));
     fs::remove_all(d);
     fs::create_directories(d);
     return d;

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -25,7 +26,9 @@ namespace fs = std::filesystem;
 class RenderCli : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
-        dir_ = new fs::path(fs::path(::testing::TempDir()) / "puppet-render-cli");
+        // One folder per process: CTest runs each test in its own process, in parallel.
+        dir_ = new fs::path(fs::path(::testing::TempDir()) /
+                            ("puppet-render-cli-" + std::to_string(::getpid())));
         fs::remove_all(*dir_);
         fs::create_directories(*dir_);
         auto demo = demoRig();
@@ -33,7 +36,11 @@ protected:
         ASSERT_TRUE(rig::save((*demo)->rig, *dir_ / "demo.rig"));
         ASSERT_TRUE(motion::saveClip(standingClip(true), *dir_ / "stand.clip"));
     }
-    static void TearDownTestSuite() { delete dir_; }
+    static void TearDownTestSuite() {
+        std::error_code ec;
+        fs::remove_all(*dir_, ec);
+        delete dir_;
+    }
 
     // Runs `puppet render ARGS` and returns its exit code; stderr into `err`.
     static int render(const std::string& args, std::string* err = nullptr) {
