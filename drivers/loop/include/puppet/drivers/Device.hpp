@@ -12,6 +12,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <puppet/drivers/Clock.hpp>
@@ -93,13 +94,16 @@ Opened<Device> openFirst(std::span<const Backend<Device, Config>> backends, std:
             }
         }
         if (!known) {
-            std::string why =
-                "backend '" + std::string(forced) + "' is not built into this firmware (built:";
+            // Appends only: GCC 12's -Wrestrict misfires on `"literal" + std::string&&`.
+            std::string why = "backend '";
+            why.append(forced).append("' is not built into this firmware (built:");
             for (const auto& b : backends) {
-                why += " " + std::string(b.name);
+                why.append(" ").append(b.name);
             }
-            why += ")";
-            out.failures.push_back(std::string(forced) + ": " + why);
+            why.append(")");
+            std::string failure(forced);
+            failure.append(": ").append(why);
+            out.failures.push_back(std::move(failure));
             detail::logBackendFailure(kind, forced, why);
         }
     }
