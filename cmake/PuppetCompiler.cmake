@@ -14,6 +14,11 @@ target_compile_options(puppet_warnings INTERFACE
   -Wimplicit-fallthrough)
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(puppet_warnings INTERFACE -Wduplicated-cond -Wlogical-op)
+  if(CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+    # GCC 12 at -O3 reports impossible overlaps inside libstdc++'s own
+    # `"literal" + std::string&&` (GCC bug 105651, fixed in 13): off there, kept elsewhere.
+    target_compile_options(puppet_warnings INTERFACE -Wno-restrict)
+  endif()
 endif()
 
 if(PUPPET_SANITIZE)
