@@ -15,9 +15,12 @@ target_compile_options(puppet_warnings INTERFACE
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
   target_compile_options(puppet_warnings INTERFACE -Wduplicated-cond -Wlogical-op)
   if(CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
-    # GCC 12 at -O3 reports impossible overlaps inside libstdc++'s own
-    # `"literal" + std::string&&` (GCC bug 105651, fixed in 13): off there, kept elsewhere.
-    target_compile_options(puppet_warnings INTERFACE -Wno-restrict)
+    # GCC 12's middle-end warnings misfire at -O3 inside libstdc++ itself (`"literal" +
+    # std::string&&`, vector::insert of a few bytes: GCC bugs 105651, 106199, 107852): they
+    # stay warnings there, never errors, so the ci preset's -Werror judges our code only.
+    target_compile_options(puppet_warnings INTERFACE -Wno-error=restrict -Wno-error=array-bounds
+                                                     -Wno-error=stringop-overflow
+                                                     -Wno-error=stringop-overread)
   endif()
 endif()
 
