@@ -72,6 +72,7 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kOrbitRate = 2 * kPi / 36.0;  // show camera: one turn in 36 s, rad/s
+constexpr double kShowDistance = 2.6;          // m from a 1 m tall character
 constexpr auto kStaffHold = std::chrono::seconds(3);
 constexpr auto kCaptureTimeout = std::chrono::seconds(8);
 constexpr auto kStaffTimeout = std::chrono::minutes(2);
@@ -159,7 +160,7 @@ PageView analyse(const cv::Mat3b& frame, std::uint64_t sequence) {
     }
     // Marks on the page: pixels clearly darker than the paper around them.
     const double side = std::max(page->size.width, page->size.height);
-    const double scale = side > 0 ? std::min(1.0, 240.0 / side) : 1.0;
+    const double scale = side > 0 ? std::min(1.0, 400.0 / side) : 1.0;
     cv::Mat3b flat = image::rectify(frame, *page, scale);
     if (flat.empty()) {
         return v;
@@ -167,14 +168,14 @@ PageView analyse(const cv::Mat3b& frame, std::uint64_t sequence) {
     cv::Mat1b g;
     cv::cvtColor(flat, g, cv::COLOR_BGR2GRAY);
     cv::Mat1b dark;
-    cv::adaptiveThreshold(g, dark, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY_INV, 31, 25);
+    cv::adaptiveThreshold(g, dark, 255, cv::ADAPTIVE_THRESH_MEAN_C, cv::THRESH_BINARY_INV, 25, 18);
     // Ignore the border, where the table or the sheet's edge shows.
     const int bx = g.cols / 12, by = g.rows / 12;
     if (g.cols > 2 * bx && g.rows > 2 * by) {
         const cv::Mat1b inner = dark(cv::Rect(bx, by, g.cols - 2 * bx, g.rows - 2 * by));
         const double frac =
             static_cast<double>(cv::countNonZero(inner)) / static_cast<double>(inner.total());
-        v.ink = frac > 0.004;
+        v.ink = frac > 0.002;
     }
     return v;
 }
@@ -190,24 +191,28 @@ Kiosk::Impl::Impl(KioskOptions o) : opt(std::move(o)) {
     clock = opt.simulatedTime ? static_cast<const drivers::Clock*>(&simClock)
                               : &drivers::monotonicClock();
     loop = std::make_unique<drivers::EventLoop>(*clock);
+    worker = std::make_unique<Worker>("understanding");
+    analyzer = std::make_unique<Worker>("preview");
     if (!opt.out.empty()) {
         if (auto st = events.open(opt.out / "events.jsonl"); !st) {
             log::error("kiosk", st.error().message);
         }
-        if (opt.every > 0) {
-            auto r = Recorder::open(opt.out);
-            if (r) {
-                recorder = std::move(*r);
-            } else {
-                log::error("kiosk", r.error().message);
-            }
-        }
     }
     service = std::make_unique<Service>(opt.board.kiosk.watchdogMs);
     pictures = std::make_unique<PictureBook>();
-    worker = std::make_unique<Worker>("understanding");
-    analyzer = std::make_unique<Worker>("preview");
     openDisplayDevice(dev, opt.board);
+    if (!opt.out.empty() && opt.every > 0) {
+        const std::size_t frameBytes = static_cast<std::size_t>(dev.display->width()) *
+                                       static_cast<std::size_t>(dev.display->height()) * 4;
+        auto r = Recorder::open(
+            opt.out, 36, [this] { return worker->busy(); }, frameBytes);
+        if (r) {
+            recorder = std::move(*r);
+            frameTimes = std::fopen((opt.out / "frames" / "times.txt").c_str(), "w");
+        } else {
+            log::error("kiosk", r.error().message);
+        }
+    }
     warmUp();
     // The session's clock starts now: the scripted devices count from here.
     t0 = now();
@@ -223,9 +228,14 @@ Kiosk::Impl::Impl(KioskOptions o) : opt(std::move(o)) {
     list.indices.reserve(1 << 17);
     list.transforms.reserve(64);
     list.textures.reserve(256);
+    stageKeys.reserve(8);
 }
 
 Kiosk::Impl::~Impl() {
+    recorder.reset();  // it asks the worker whether to wait: it goes first
+    if (frameTimes != nullptr) {
+        std::fclose(frameTimes);
+    }
     // Worker jobs post to the loop and read the characters: stop them first.
     worker.reset();
     analyzer.reset();
@@ -310,6 +320,34 @@ void Kiosk::Impl::loadAssets() {
                 setAttractStage();
             }
         });
+    });
+}
+
+void Kiosk::Impl::warmUnderstanding() {
+    // One small understanding and rig build at start-up (the demo photo at a third of its
+    // size): the first child's photo then does not pay for first-time set-up (OpenCV's and the
+    // mesher's caches, page faults of the big buffers), a few hundred ms here.
+    const std::filesystem::path photo =
+        std::filesystem::path(opt.board.assets) / "demo-drawing.png";
+    const int drawingPx = opt.board.kiosk.drawingPx;
+    worker->submit([photo, drawingPx] {
+        auto img = image::readImage(photo);
+        if (!img) {
+            return;
+        }
+        cv::Mat3b small;
+        const double s = 700.0 / std::max(img->cols, img->rows);
+        cv::resize(*img, small, {}, s, s, cv::INTER_AREA);
+        const auto t0w = std::chrono::steady_clock::now();
+        if (auto u = annotation::understand(small, understandOptions(drawingPx)); u) {
+            (void)buildCharacter(std::move(u->annotation), "warm-up", u->confidence);
+        }
+        log::info("kiosk",
+                  "understanding warmed up in " +
+                      std::to_string(std::lround(std::chrono::duration<double, std::milli>(
+                                                     std::chrono::steady_clock::now() - t0w)
+                                                     .count())) +
+                      " ms");
     });
 }
 
@@ -429,6 +467,7 @@ void Kiosk::Impl::start() {
 
     loadAssets();
     loadGallery();
+    warmUnderstanding();
 
     frameTimer = std::make_unique<drivers::Timer>(*loop, [this] { frame(); });
     cornerTimer = std::make_unique<drivers::Timer>(*loop, [this] {
@@ -923,8 +962,8 @@ void Kiosk::Impl::buildStage(std::vector<CharacterAsset*> cast, bool show) {
             k.seconds = i * 2.0;
             k.yaw = yaw + kOrbitRate * k.seconds;
             k.pitch = 0.12;
-            k.distance = 3.0;
-            k.focus = {0.0, 0.52, 0.0};
+            k.distance = kShowDistance;
+            k.focus = {0.0, 0.5, 0.0};
             so.camera.path.push_back(k);
         }
     } else {
@@ -1015,8 +1054,8 @@ void Kiosk::Impl::turnView() {
     so.camera.path.clear();
     scene::CameraKey k;
     k.pitch = 0.12;
-    k.distance = 3.0;
-    k.focus = {0.0, 0.52, 0.0};
+    k.distance = kShowDistance;
+    k.focus = {0.0, 0.5, 0.0};
     k.seconds = st;
     k.yaw = yawNow;
     so.camera.path.push_back(k);
@@ -1101,16 +1140,9 @@ void Kiosk::Impl::endShow() {
 // --- input -----------------------------------------------------------------------------------
 
 bool Kiosk::Impl::newPageUnderCamera() const {
-    if (!page.page) {
-        return false;
-    }
-    if (capturedThumb.empty() || currentThumb.empty() ||
-        capturedThumb.size() != currentThumb.size()) {
-        return true;
-    }
-    cv::Mat diff;
-    cv::absdiff(capturedThumb, currentThumb, diff);
-    return cv::mean(diff)[0] > 14.0;
+    // Something else was under the camera since the last photo, and now a sheet is (a blank
+    // one too: the child then sees the "no figure" picture, not the same dance again).
+    return changedSinceCapture && page.page;
 }
 
 void Kiosk::Impl::onButton(const drivers::ButtonEvent& e) {
@@ -1329,7 +1361,9 @@ void Kiosk::Impl::onPreview(const drivers::Frame& f) {
     if (!changedSinceCapture && !capturedThumb.empty() &&
         capturedThumb.size() == currentThumb.size()) {
         cv::absdiff(capturedThumb, currentThumb, thumbDiff);
-        changedSinceCapture = cv::mean(thumbDiff)[0] > 14.0;
+        // Grey levels, mean over 32 x 24: a hand or another sheet moves it by tens, sensor noise
+        // by about one.
+        changedSinceCapture = cv::mean(thumbDiff)[0] > 6.0;
     }
     const bool wanted = state == State::Attract || state == State::Scan || state == State::Show ||
                         state == State::Staff || state == State::Problem;
@@ -1360,6 +1394,9 @@ void Kiosk::Impl::onPageView(const PageView& v) {
     if (!v.page || !had || moved > 0.02f * diag) {
         steadySince = now();
         steadyCorners = v.corners;
+    }
+    if (had != v.page || moved > 0.1f * diag) {
+        changedSinceCapture = true;  // the sheet went, came or moved: someone is at the table
     }
     if (state == State::Scan && opt.board.kiosk.autoCapture && v.page && v.ink && !v.cutOff &&
         now() - steadySince >= milliseconds(opt.board.kiosk.steadyMs) &&
@@ -1426,7 +1463,13 @@ void Kiosk::Impl::frame() {
         dev.display->canRead()) {
         const SimPause pause(simClock, opt.simulatedTime && !worker->busy());
         display::Image& img = recorder->acquire();
-        recorder->submit(dev.display->read(img) ? frameNo : 0);
+        const bool ok = static_cast<bool>(dev.display->read(img));
+        recorder->submit(ok ? frameNo : 0);
+        if (ok && frameTimes != nullptr) {
+            // When each frame was on the screen, for an animation at the right speed.
+            std::fprintf(frameTimes, "%llu %lld\n", static_cast<unsigned long long>(frameNo),
+                         static_cast<long long>(ms()));
+        }
     }
     service->feed(now());
     if (opt.maxFrames > 0 && frameNo >= opt.maxFrames) {

@@ -8,6 +8,7 @@
 #include <array>
 #include <atomic>
 #include <cstdint>
+#include <cstdio>
 #include <deque>
 #include <functional>
 #include <memory>
@@ -59,7 +60,7 @@ struct PageView {
 struct OwnedTexture {
     cv::Mat4b pixels;
     scene::TextureRef ref;
-    bool dirty = false;  // pixels changed: evict before the next draw
+    bool dirty = false;  // pixels changed: the renderer refreshes its copy at the next draw
     void bind();         // (re)points ref at pixels, keeping the key (a new key if none)
 };
 
@@ -106,6 +107,7 @@ struct Kiosk::Impl {
     void stop(int code, const std::string& why);
     void loadAssets();
     void loadGallery();
+    void warmUnderstanding();
     void scheduleScript();
     void runScriptEvent(const ScriptEvent& e);
     void runSimulated();
@@ -200,6 +202,7 @@ struct Kiosk::Impl {
     std::unique_ptr<Worker> analyzer;  // preview page analysis
     EventLog events;
     std::unique_ptr<Recorder> recorder;
+    std::FILE* frameTimes = nullptr;  // DIR/frames/times.txt: "<frame> <t_ms>" per frame written
     std::unique_ptr<Service> service;
     std::unique_ptr<SignalWatch> signals;
     std::optional<ClipLibrary> clips;

@@ -92,7 +92,8 @@ bool writePng(const std::filesystem::path& file, const display::Image& img,
 }
 
 Result<std::unique_ptr<Recorder>> Recorder::open(const std::filesystem::path& dir,
-                                                 std::size_t buffers) {
+                                                 std::size_t buffers, std::function<bool()> hold,
+                                                 std::size_t frameBytes) {
     std::error_code ec;
     const std::filesystem::path frames = dir / "frames";
     std::filesystem::create_directories(frames, ec);
@@ -101,7 +102,11 @@ Result<std::unique_ptr<Recorder>> Recorder::open(const std::filesystem::path& di
     }
     std::unique_ptr<Recorder> r(new Recorder());
     r->frames_ = frames;
+    r->hold_ = std::move(hold);
     r->pool_.resize(std::max<std::size_t>(buffers, 2));
+    for (display::Image& img : r->pool_) {
+        img.rgba.reserve(frameBytes);
+    }
     r->queue_.resize(r->pool_.size());
     r->free_.reserve(r->pool_.size());
     for (std::size_t i = 0; i < r->pool_.size(); ++i) {
@@ -162,13 +167,16 @@ std::uint64_t Recorder::failures() const {
 
 void Recorder::run() {
     // Encoding is the simulation's own cost, not the kiosk's: it yields to the kiosk's threads.
-    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 15);
+    setpriority(PRIO_PROCESS, static_cast<id_t>(syscall(SYS_gettid)), 5);
     std::vector<std::uint8_t> rows, packed, file;
     while (true) {
         std::pair<std::size_t, std::uint64_t> job;
         {
             std::unique_lock lock(mutex_);
             changed_.wait(lock, [this] { return stop_ || queued_ > 0; });
+            while (hold_ && !stop_ && queued_ < queue_.size() && hold_()) {
+                changed_.wait_for(lock, std::chrono::milliseconds(5));
+            }
             if (queued_ == 0) {
                 return;
             }

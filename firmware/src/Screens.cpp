@@ -86,45 +86,57 @@ void Kiosk::Impl::drawPreview(const Rect& area, bool outline) {
 
 void Kiosk::Impl::drawAttract(float w, float h) {
     const double t = seconds();
-    const float u = static_cast<float>(std::min(w, h)) / 480.0f;
+    const float u = std::min(w, h) / 480.0f;
     const PictureBook& pb = *pictures;
-    // The hint, bottom centre, on a soft pill: the sheet slides under the camera, the hand
-    // presses the big button, a little figure jumps for joy. One loop every 5 s.
-    const float ph = 92 * u, pw = 300 * u;
-    const Rect pill{(w - pw) / 2, h - ph - 14 * u, pw, ph};
-    const glm::vec4 bg = tint(255, 255, 255, 0.78f);
-    painter.quad(pb.icon(Icon::White), {pill.x + ph / 2, pill.y, pw - ph, ph}, bg);
-    painter.quad(pb.icon(Icon::Disc), {pill.x, pill.y, ph, ph}, bg);
-    painter.quad(pb.icon(Icon::Disc), {pill.x + pw - ph, pill.y, ph, ph}, bg);
+    // The hint, in the bottom-right corner (the characters dance in the middle), one loop every
+    // 5 s: a sheet slides under the camera, a hand presses the big green button, stars fly and
+    // the little figure on the sheet jumps for joy.
     const float phase = static_cast<float>(std::fmod(t, 5.0));
-    const float cy = pill.y + ph / 2;
-    // Camera and its page.
-    const float camX = pill.x + 70 * u;
-    painter.quad(pb.icon(Icon::Camera), {camX - 22 * u, pill.y + 4 * u, 44 * u, 40 * u}, kInk);
-    const float slide = ease(phase / 1.6f);
-    const float sheetX = pill.x + 16 * u + slide * (camX - pill.x - 16 * u) - 18 * u;
-    painter.quad(pb.icon(Icon::Sheet), {sheetX, cy + 2 * u, 36 * u, 40 * u},
-                 tint(60, 60, 90, 0.35f + 0.65f * slide));
-    // The big button, pressed by the hand.
-    const glm::vec2 bc{pill.x + pw - ph / 2 - 60 * u, cy};
-    const bool pressed = phase > 2.6f && phase < 3.1f;
-    drawButtonHint(Button::Play, bc, (pressed ? 24.0f : 28.0f) * u, t, !pressed);
-    if (phase > 1.6f && phase < 3.4f) {
-        const float k = ease((phase - 1.6f) / 1.0f);
-        const glm::vec2 hand = bc + glm::vec2(34 * u + (1 - k) * 40 * u, 10 * u);
-        painter.quad(pb.icon(Icon::Hand), {hand.x - 6 * u, hand.y - 20 * u, 44 * u, 44 * u}, kInk);
+    const glm::vec2 bc{w - 84 * u, h - 84 * u};
+    const glm::vec2 cam{w - 250 * u, h - 170 * u};
+    const glm::vec4 shadow = tint(0, 0, 0, 0.25f);
+    // The camera, looking down, and its field of view on the table.
+    painter.quad(pb.icon(Icon::Camera),
+                 {cam.x - 32 * u + 2 * u, cam.y - 28 * u + 3 * u, 64 * u, 56 * u}, shadow);
+    painter.quad(pb.icon(Icon::Camera), {cam.x - 32 * u, cam.y - 28 * u, 64 * u, 56 * u}, kInk);
+    painter.quad(pb.icon(Icon::White), {cam.x - 44 * u, cam.y + 96 * u, 88 * u, 4 * u},
+                 tint(43, 45, 66, 0.35f));
+    // The sheet slides in from the left.
+    const float slide = ease(phase / 1.5f);
+    const glm::vec2 sheet{cam.x - 150 * u + slide * 150 * u, cam.y + 62 * u};
+    const float jump = phase > 3.0f ? std::abs(std::sin((phase - 3.0f) * 6.0f)) * 10 * u : 0.0f;
+    painter.quad(pb.icon(Icon::Sheet),
+                 {sheet.x - 30 * u + 3 * u, sheet.y - 36 * u + 3 * u, 60 * u, 70 * u}, shadow);
+    painter.quad(pb.icon(Icon::Sheet), {sheet.x - 30 * u, sheet.y - 36 * u - jump, 60 * u, 70 * u},
+                 kWhite);
+    // The hand comes to the button and presses it.
+    const bool pressed = phase > 2.5f && phase < 3.0f;
+    drawButtonHint(Button::Play, bc, (pressed ? 40.0f : 46.0f) * u, t, !pressed);
+    if (phase > 1.5f && phase < 3.3f) {
+        const float k = ease((phase - 1.5f) / 1.0f);
+        const glm::vec2 hand = bc + glm::vec2(-130 * u + k * 70 * u, 0);
+        // Mirrored: the finger points right, at the button.
+        painter.quad(pb.icon(Icon::Hand),
+                     {hand.x - 30 * u + 2 * u, hand.y - 30 * u + 3 * u, 60 * u, 60 * u}, shadow,
+                     {1, 0, 0, 1});
+        painter.quad(pb.icon(Icon::Hand), {hand.x - 30 * u, hand.y - 30 * u, 60 * u, 60 * u},
+                     kWhite, {1, 0, 0, 1});
     }
-    // Joy.
-    const float joyX = pill.x + pw - ph / 2 + 4 * u;
-    const float jump = phase > 3.1f ? std::abs(std::sin((phase - 3.1f) * 7.0f)) * 14 * u : 0.0f;
-    painter.quad(pb.icon(Icon::Figure), {joyX - 20 * u, cy - 22 * u - jump, 40 * u, 44 * u},
-                 phase > 3.1f ? buttonTint(Button::Next) : tint(43, 45, 66, 0.3f));
-    if (phase > 3.1f) {
-        for (int i = 0; i < 3; ++i) {
-            const float a = kTau * (0.12f + 0.25f * static_cast<float>(i)) + (phase - 3.1f);
-            const glm::vec2 p{joyX + std::cos(a) * 30 * u, cy - 10 * u + std::sin(a) * 26 * u};
-            painter.quad(pb.icon(Icon::Star), {p.x - 7 * u, p.y - 7 * u, 14 * u, 14 * u},
-                         buttonTint(Button::Turn));
+    if (phase > 2.5f) {
+        const float k = std::min(1.0f, (phase - 2.5f) / 0.5f);
+        painter.quad(
+            pb.icon(Icon::Ring),
+            {bc.x - 46 * u * (1 + k), bc.y - 46 * u * (1 + k), 92 * u * (1 + k), 92 * u * (1 + k)},
+            tint(255, 255, 255, 0.6f * (1 - k)));
+    }
+    if (phase > 3.0f) {
+        for (int i = 0; i < 5; ++i) {
+            const float a = kTau * (0.55f + 0.09f * static_cast<float>(i));
+            const float r = (50 + 60 * ease((phase - 3.0f) / 1.2f)) * u;
+            const glm::vec2 p = bc + glm::vec2(std::cos(a), std::sin(a)) * r;
+            const float st = 18 * u;
+            painter.quad(pb.icon(Icon::Star), {p.x - st / 2, p.y - st / 2, st, st},
+                         i % 2 ? buttonTint(Button::Turn) : buttonTint(Button::Next));
         }
     }
     if (!cameraConnected) {
@@ -289,7 +301,7 @@ Status Kiosk::Impl::draw(const display::Frame& f) {
     }
     for (OwnedTexture* o : {&preview, &frozen, &check.drawing, &staff.text}) {
         if (o->dirty) {
-            renderer->evict(o->ref.key);
+            renderer->refresh(o->ref.key);  // in place: a camera preview allocates nothing
             o->dirty = false;
         }
     }

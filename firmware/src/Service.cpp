@@ -2,6 +2,7 @@
 #include <atomic>
 #include <cerrno>
 #include <csignal>
+#include <cstddef>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -10,7 +11,9 @@
 #include <mutex>
 #include <stdexcept>
 #include <sys/signalfd.h>
+#include <sys/socket.h>
 #include <sys/stat.h>
+#include <sys/un.h>
 #include <unistd.h>
 
 #include <puppet/firmware/Service.hpp>
@@ -22,9 +25,43 @@
 
 namespace puppet::firmware {
 
+namespace {
+
+// A datagram socket connected to $NOTIFY_SOCKET: a path, or an abstract name written "@name".
+drivers::UniqueFd connectNotifySocket(std::string_view where) {
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    if (where.size() < 2 || where.size() >= sizeof addr.sun_path ||
+        (where[0] != '/' && where[0] != '@')) {
+        log::warning("service", "NOTIFY_SOCKET '" + std::string(where) + "' is not a socket path");
+        return {};
+    }
+    where.copy(addr.sun_path, where.size());
+    if (addr.sun_path[0] == '@') {
+        addr.sun_path[0] = '\0';
+    }
+    drivers::UniqueFd fd(::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
+    if (!fd) {
+        log::warning("service", "notify socket: " + drivers::errnoText(errno));
+        return {};
+    }
+    const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + where.size());
+    if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&addr), len) != 0) {
+        log::warning("service",
+                     "notify socket " + std::string(where) + ": " + drivers::errnoText(errno));
+        return {};
+    }
+    return fd;
+}
+
+}  // namespace
+
 Service::Service(int overrideMs) {
     const char* sock = std::getenv("NOTIFY_SOCKET");
     notifySocket_ = sock != nullptr && *sock != '\0';
+    if (notifySocket_) {
+        socket_ = connectNotifySocket(sock);
+    }
     if (overrideMs > 0) {
         interval_ = std::chrono::milliseconds(overrideMs);
         return;
@@ -37,17 +74,18 @@ Service::Service(int overrideMs) {
 #endif
 }
 
-void Service::notify(const std::string& message) {
-#if PUPPET_HAVE_SYSTEMD
-    if (notifySocket_) {
-        const int r = sd_notify(0, message.c_str());
-        if (r < 0) {
-            log::warning("service", "sd_notify failed: " + std::string(std::strerror(-r)));
+void Service::notify(std::string_view message) {
+    if (!socket_) {
+        return;
+    }
+    // No allocation and no blocking: this runs on the frame loop (WATCHDOG=1).
+    if (::send(socket_.get(), message.data(), message.size(), MSG_DONTWAIT | MSG_NOSIGNAL) < 0) {
+        const int e = errno;
+        if (dropped_++ == 0) {
+            log::warning("service", "the service manager did not take a notification (" +
+                                        drivers::errnoText(e) + "); later drops are counted");
         }
     }
-#else
-    (void)message;
-#endif
 }
 
 void Service::ready(std::string_view s) {
@@ -72,11 +110,7 @@ void Service::feed(drivers::Instant now) {
     }
     lastFeed_ = now;
     ++feeds_;
-#if PUPPET_HAVE_SYSTEMD
-    if (notifySocket_) {
-        sd_notify(0, "WATCHDOG=1");  // a fixed literal: no allocation on the frame loop
-    }
-#endif
+    notify("WATCHDOG=1");
 }
 
 void blockTerminationSignals() {

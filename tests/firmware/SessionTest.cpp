@@ -2,6 +2,7 @@
 // shared data, the kiosk's own scripted devices, events.jsonl and frames checked afterwards.
 
 #include <algorithm>
+#include <atomic>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -480,21 +481,62 @@ TEST(KioskSession, NotifiesSystemdAndFeedsTheWatchdog) {
     o.env["NOTIFY_SOCKET"] = sock;
     o.env["WATCHDOG_USEC"] = "300000";
     o.args = {"--every", "0"};
-    const Session s = runSession("4000 quit\n", out / "run", o);
-    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    // Read as systemd does, while the kiosk runs (a datagram queue holds only a few).
     std::string got;
-    char buf[512];
-    ssize_t n = 0;
-    while ((n = recv(fd, buf, sizeof buf, 0)) > 0) {
-        got += std::string(buf, static_cast<std::size_t>(n)) + "|";
+    std::atomic<bool> done{false};
+    std::thread reader([&] {
+        char buf[512];
+        while (!done.load()) {
+            const ssize_t n = recv(fd, buf, sizeof buf, 0);
+            if (n > 0) {
+                got += std::string(buf, static_cast<std::size_t>(n)) + "|";
+            } else {
+                std::this_thread::sleep_for(std::chrono::milliseconds(2));
+            }
+        }
+    });
+    const Session s = runSession("4000 quit\n", out / "run", o);
+    done = true;
+    reader.join();
+    char last[512];
+    for (ssize_t n = 0; (n = recv(fd, last, sizeof last, 0)) > 0;) {
+        got += std::string(last, static_cast<std::size_t>(n)) + "|";
     }
     close(fd);
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
 #if PUPPET_HAVE_SYSTEMD
     EXPECT_NE(got.find("READY=1"), std::string::npos) << got;
     EXPECT_NE(got.find("WATCHDOG=1"), std::string::npos) << got;
     EXPECT_NE(got.find("STOPPING=1"), std::string::npos) << got;
 #else
     GTEST_SKIP() << "built without libsystemd";
+#endif
+}
+
+TEST(KioskSession, AServiceManagerThatNeverReadsCannotStallTheLoop) {
+    // A hung manager: the socket exists, its queue fills and is never read. The kiosk drops
+    // what it cannot send (the log says so once) and still ends its session on time.
+    const auto out = freshDir("notify-stuck");
+    const std::string sock = (out / "notify.sock").string();
+    const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    ASSERT_GE(fd, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
+    ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+    SessionOptions o;
+    o.env["NOTIFY_SOCKET"] = sock;
+    o.env["WATCHDOG_USEC"] = "30000";  // a feed every 10 ms: the queue fills within a second
+    o.args = {"--every", "0"};
+    const auto t0 = std::chrono::steady_clock::now();
+    const Session s = runSession("3000 quit\n", out / "run", o);
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    close(fd);
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    EXPECT_LT(wall, 60.0) << "the session of 3 s took " << wall << " s";
+#if PUPPET_HAVE_SYSTEMD
+    EXPECT_NE(s.log.find("did not take a notification"), std::string::npos) << s.log;
 #endif
 }
 

@@ -228,6 +228,29 @@ TEST(Renderer, UploadsEachTextureOnceAndEvictsLeastRecentlyUsed) {
         << "re-uploaded after eviction: now transparent";
 }
 
+TEST(Renderer, RefreshUploadsChangedPixelsIntoTheSameTexture) {
+    // A camera preview: same key, same size, new pixels every frame.
+    PUPPET_REQUIRE_CANVAS(canvas, opts());
+    auto a = solidTexture(64, 64, 255, 0, 0);
+    DrawList list = pageList();
+    addQuad(list, list.addTexture(a.ref), 0, 0, 0, 64, 96);
+    ASSERT_TRUE(canvas.draw(list));
+    EXPECT_PIXEL(canvas, 32, 48, glm::ivec4(255, 0, 0, 255), 1);
+    for (std::size_t i = 0; i < a.pixels.size(); i += 4) {  // BGRA: now blue
+        a.pixels[i] = 255;
+        a.pixels[i + 2] = 0;
+    }
+    canvas.renderer().refresh(a.ref.key);
+    ASSERT_TRUE(canvas.draw(list));
+    EXPECT_EQ(canvas.renderer().stats().uploads, 1u);
+    EXPECT_PIXEL(canvas, 32, 48, glm::ivec4(0, 0, 255, 255), 1) << "the new pixels are shown";
+    ASSERT_TRUE(canvas.draw(list));
+    EXPECT_EQ(canvas.renderer().stats().uploads, 0u) << "refreshed once, then cached again";
+    canvas.renderer().refresh(0xdeadbeefULL);  // not cached: nothing happens
+    ASSERT_TRUE(canvas.draw(list));
+    EXPECT_EQ(canvas.renderer().stats().uploads, 0u);
+}
+
 TEST(Renderer, KeepsResidentTexturesWithinTheBudget) {
     PUPPET_REQUIRE_CANVAS(canvas, opts());
     ASSERT_TRUE(canvas.display().makeCurrent());

@@ -65,6 +65,8 @@ struct Renderer::Impl {
         gl::Texture texture;
         std::size_t bytes = 0;
         std::uint64_t lastFrame = 0;
+        int width = 0, height = 0, levels = 1;  // as stored on the GPU
+        bool stale = false;                     // refresh(): the pixels changed, same size
     };
     struct ProgramState {
         gl::LinkedProgram linked;
@@ -87,6 +89,8 @@ struct Renderer::Impl {
     glm::mat4 clip{1.0f};
     bool identityClip = true;
 
+    // Converts and uploads ref's pixels: into out's own storage when out already holds a
+    // texture of that size (refresh, no allocation), else into a new texture.
     Status upload(const scene::TextureRef& ref, CachedTexture& out);
     Status resolveTextures(const scene::DrawList& list);
     void streamBuffers(const scene::DrawList& list);
@@ -129,7 +133,27 @@ Status Renderer::Impl::upload(const scene::TextureRef& ref, CachedTexture& out) 
     if (options.mipmaps && (es3 ? caps.mipmapSrgb || gammaSpace : pot && gammaSpace)) {
         levels = mipLevels(w, h);
     }
+    if (out.texture && out.width == w && out.height == h && out.levels == levels) {
+        glBindTexture(GL_TEXTURE_2D, out.texture.get());
+        glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
+        glTexSubImage2D(GL_TEXTURE_2D, 0, 0, 0, w, h,
+                        es3          ? GL_RGBA
+                        : gammaSpace ? GL_RGBA
+                                     : GL_SRGB_ALPHA_EXT,
+                        GL_UNSIGNED_BYTE, scratch.data());
+        if (levels > 1) {
+            glGenerateMipmap(GL_TEXTURE_2D);
+        }
+        if (const GLenum err = glGetError(); err != GL_NO_ERROR) {
+            return fail(Errc::DeviceError, std::string("texture refresh: ") + gl::errorName(err));
+        }
+        ++stats.uploads;
+        return {};
+    }
     out.texture = gl::makeTexture();
+    out.width = w;
+    out.height = h;
+    out.levels = levels;
     glBindTexture(GL_TEXTURE_2D, out.texture.get());
     glPixelStorei(GL_UNPACK_ALIGNMENT, 4);
     if (es3) {
@@ -170,6 +194,16 @@ Status Renderer::Impl::resolveTextures(const scene::DrawList& list) {
     for (std::size_t i = 0; i < list.textures.size(); ++i) {
         const scene::TextureRef& ref = list.textures[i];
         auto it = textures.find(ref.key);
+        if (it != textures.end() && it->second.stale) {
+            it->second.stale = false;
+            const std::size_t before = it->second.bytes;
+            if (auto st = upload(ref, it->second); !st) {
+                resident -= before;
+                textures.erase(it);
+                return st;
+            }
+            resident = resident - before + it->second.bytes;
+        }
         if (it == textures.end()) {
             CachedTexture entry;
             if (auto st = upload(ref, entry); !st) {
@@ -471,6 +505,13 @@ void Renderer::evict(std::uint64_t key) {
     if (it != impl_->textures.end()) {
         impl_->resident -= it->second.bytes;
         impl_->textures.erase(it);
+    }
+}
+
+void Renderer::refresh(std::uint64_t key) {
+    auto it = impl_->textures.find(key);
+    if (it != impl_->textures.end()) {
+        it->second.stale = true;
     }
 }
 

@@ -139,6 +139,26 @@ BENCHMARK(BM_ArapSolveChar1)
     ->Arg(static_cast<int>(deform::ArapStep::Laplacian))
     ->Unit(benchmark::kMicrosecond);
 
+// The ARAP precomputation of char1's base mesh (per variant, at build and at load).
+void BM_ArapPrecomputeChar1(benchmark::State& state) {
+    const auto* a = char1();
+    if (!a) {
+        state.SkipWithError("test data animated-drawings/characters/char1 not found");
+        return;
+    }
+    auto r = rig::build(*a);
+    if (!r) {
+        state.SkipWithError(r.error().message.c_str());
+        return;
+    }
+    const auto& var = r->views[0].variants[0];
+    for (auto _ : state) {
+        auto d = deform::precompute(var.mesh.rest, var.mesh.triangles, var.handleVertices);
+        benchmark::DoNotOptimize(d.has_value());
+    }
+}
+BENCHMARK(BM_ArapPrecomputeChar1)->Unit(benchmark::kMillisecond);
+
 // Spec D5 on char1's mesh (reported; expected: two-step <= step 1 only <= naive Laplacian, in
 // rigidity energy and in flipped triangles): poses with limb rotations of 30 to 90 degrees.
 void BM_ArapD5Char1(benchmark::State& state) {

@@ -2,18 +2,33 @@
 
 #include <atomic>
 #include <cstdlib>
+#include <execinfo.h>
 #include <new>
 #include <thread>
+#include <unistd.h>
 
 namespace {
 
 std::atomic<std::size_t> gCount{0};
 std::atomic<bool> gOn{false};
 std::atomic<std::thread::id> gThread{};
+// PUPPET_ALLOC_TRACE=1: each counted allocation prints its call stack to stderr (resolve the
+// addresses with addr2line -f -C -e THE_TEST): where a frame allocates, not only that it does.
+const bool gTrace = std::getenv("PUPPET_ALLOC_TRACE") != nullptr;
+thread_local bool tTracing = false;
 
 void* allocate(std::size_t n) {
     if (gOn.load(std::memory_order_relaxed) && gThread.load() == std::this_thread::get_id()) {
         gCount.fetch_add(1, std::memory_order_relaxed);
+        if (gTrace && !tTracing) {
+            tTracing = true;
+            void* frames[24];
+            const int depth = backtrace(frames, 24);
+            static constexpr char kHead[] = "-- counted allocation:\n";
+            (void)!write(STDERR_FILENO, kHead, sizeof kHead - 1);
+            backtrace_symbols_fd(frames, depth, STDERR_FILENO);
+            tTracing = false;
+        }
     }
     void* p = std::malloc(n == 0 ? 1 : n);
     if (p == nullptr) {

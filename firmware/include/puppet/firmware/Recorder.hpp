@@ -8,6 +8,7 @@
 #include <condition_variable>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -25,9 +26,15 @@ bool writePng(const std::filesystem::path& file, const display::Image& image,
 
 class Recorder {
 public:
-    // Creates DIR (and DIR/frames). `buffers`: frames that may wait for encoding.
+    // Creates DIR (and DIR/frames). `buffers`: frames that may wait for encoding, each with
+    // room for `frameBytes` (the display's RGBA size: reading a frame into a buffer then never
+    // allocates). While `hold` (optional, called from the encoding thread) says so, encoding
+    // waits unless every buffer is taken: the kiosk's real work (understanding a photo) goes
+    // first.
     static Result<std::unique_ptr<Recorder>> open(const std::filesystem::path& dir,
-                                                  std::size_t buffers = 12);
+                                                  std::size_t buffers = 12,
+                                                  std::function<bool()> hold = {},
+                                                  std::size_t frameBytes = 0);
     ~Recorder();  // writes what is queued, then joins
     Recorder(const Recorder&) = delete;
     Recorder& operator=(const Recorder&) = delete;
@@ -57,6 +64,7 @@ private:
     std::condition_variable changed_;
     bool stop_ = false;
     std::uint64_t written_ = 0, failures_ = 0;
+    std::function<bool()> hold_;
     std::thread thread_;
 };
 

@@ -3,8 +3,11 @@
 // Life as a systemd service (board/rpi5/paper-puppet.service, Type=notify): readiness, the
 // watchdog the frame loop feeds, a status line, a clean stop on SIGTERM/SIGINT (through a
 // signalfd in the event loop), and log lines to the journal with their component as a field.
-// sd_notify comes from libsystemd when the build has it (PUPPET_HAVE_SYSTEMD); without it, or
-// outside systemd, these calls do nothing.
+// Notifications are datagrams on $NOTIFY_SOCKET (the sd_notify(3) protocol), sent on one
+// non-blocking socket opened at start: a busy or hung manager can never stall the frame loop (a
+// message it cannot take is dropped, counted and logged once). libsystemd, when the build has it
+// (PUPPET_HAVE_SYSTEMD), gives the watchdog interval and the journal. Outside systemd these calls
+// do nothing.
 
 #include <chrono>
 #include <cstddef>
@@ -38,11 +41,14 @@ public:
     // stuck frame loop stops feeding it and systemd restarts the kiosk).
     void feed(drivers::Instant now);
     std::size_t feeds() const { return feeds_; }
+    std::size_t dropped() const { return dropped_; }  // messages the manager could not take
 
 private:
-    void notify(const std::string& message);
+    void notify(std::string_view message);
 
     bool notifySocket_ = false;
+    drivers::UniqueFd socket_;
+    std::size_t dropped_ = 0;
     std::chrono::microseconds interval_{0};
     drivers::Instant lastFeed_{};
     std::size_t feeds_ = 0;

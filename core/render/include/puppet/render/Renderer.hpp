@@ -88,6 +88,9 @@ public:
                 Shading shading = Shading::Color);
 
     void evict(std::uint64_t key);  // drop one cached texture (its pixels are going away)
+    // The pixels behind `key` changed (a camera preview): the next draw uploads them again,
+    // into the same GPU texture when the size is unchanged (no allocation), else a new one.
+    void refresh(std::uint64_t key);
     void evictAll();
 
     const FrameStats& stats() const;
