@@ -172,10 +172,11 @@ TEST_P(PowerCut, WhileTheGalleryIsWrittenEveryEarlierCharacterSurvives) {
     SessionOptions o;
     o.env["PUPPET_GALLERY_DIR"] = gallery.string();
     o.args = {"--every", "0"};
-    // Two characters saved.
+    // Two characters saved (the second sheet lies 2 s before the press: its preview frames and
+    // page analysis arrive in real time, which a loaded test machine stretches).
     const Session a =
         runSession("0 camera show " + demo.string() + "\n" + press(800) + "6000 camera show " +
-                       photo.string() + "\n" + press(6500) + "13000 quit\n",
+                       photo.string() + "\n" + press(8000) + "15000 quit\n",
                    freshDir("powercut-a-" + std::to_string(cutAfter)), o);
     ASSERT_EQ(a.exitCode, 0) << a.dump();
     ASSERT_EQ(a.count("show", "saved to the gallery"), 2u) << a.dump();
