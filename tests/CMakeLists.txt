@@ -7,6 +7,12 @@ target_compile_definitions(puppet_testsupport PRIVATE
   PUPPET_BUILD_DEFAULT_DATA_DIR="${PUPPET_DEFAULT_DATA_DIR}"
   PUPPET_BUILD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
+# The allocation counter (replaces operator new in the programs that link it).
+add_library(puppet_testalloc OBJECT support/Allocations.cpp)
+add_library(puppet::testalloc ALIAS puppet_testalloc)
+target_include_directories(puppet_testalloc PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support/include)
+target_link_libraries(puppet_testalloc PRIVATE puppet::warnings)
+
 file(GLOB children LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
 list(SORT children)
 foreach(child IN LISTS children)

@@ -24,4 +24,4 @@ puppet_test(devices_hw_tests LABEL hw
   TIMEOUT 120)
 puppet_test(devices_alloc_tests LABEL unit
   SOURCES SteadyStateAllocTest.cpp
-  DEPS puppet::camera puppet::touch)
+  DEPS puppet::camera puppet::touch puppet::testalloc)

@@ -1,5 +1,5 @@
-// Per-frame device code allocates nothing once warmed up. This program replaces the global
-// operator new to count allocations while `counting` is set.
+// Per-frame device code allocates nothing once warmed up (puppet::testalloc counts the loop
+// thread's operator new calls).
 
 #include <atomic>
 #include <chrono>
@@ -18,40 +18,15 @@
 #include <puppet/drivers/FakeV4l2Device.hpp>
 #include <puppet/drivers/FrameDecode.hpp>
 #include <puppet/drivers/V4l2Camera.hpp>
-
-namespace {
-std::atomic<bool> counting{false};
-std::atomic<long> allocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-    if (counting.load(std::memory_order_relaxed)) {
-        allocations.fetch_add(1, std::memory_order_relaxed);
-    }
-    if (void* p = std::malloc(n ? n : 1)) {
-        return p;
-    }
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
+#include <puppet/testing/Allocations.hpp>
 
 namespace puppet::drivers {
 namespace {
 
 using namespace std::chrono_literals;
 
-struct Count {
-    Count() {
-        allocations = 0;
-        counting = true;
-    }
-    ~Count() { counting = false; }
-    long n() const { return allocations.load(); }
+struct Count : puppet::testing::CountAllocations {
+    long n() const { return static_cast<long>(count()); }
 };
 
 TEST(DeviceAllocations, LoopRoundsWithFdsAndTimers) {

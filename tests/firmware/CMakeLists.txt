@@ -13,12 +13,12 @@ target_compile_definitions(puppet_firmware_sessions PUBLIC
   PUPPET_TEST_ASSETS_DIR="${PROJECT_BINARY_DIR}/assets")
 
 puppet_test(firmware_tests LABEL unit
-  SOURCES BoardConfigTest.cpp PartsTest.cpp support/Allocations.cpp
-  DEPS puppet::firmware nlohmann_json::nlohmann_json)
+  SOURCES BoardConfigTest.cpp PartsTest.cpp
+  DEPS puppet::firmware nlohmann_json::nlohmann_json puppet::testalloc)
 
 puppet_test(firmware_frame_loop_tests LABEL integration TIMEOUT 600
-  SOURCES FrameLoopTest.cpp support/Allocations.cpp
-  DEPS puppet::firmware)
+  SOURCES FrameLoopTest.cpp
+  DEPS puppet::firmware puppet::testalloc)
 target_compile_definitions(firmware_frame_loop_tests PRIVATE
   PUPPET_TEST_ASSETS_DIR="${PROJECT_BINARY_DIR}/assets")
 

@@ -8,9 +8,8 @@
 #include <puppet/firmware/BoardConfig.hpp>
 #include <puppet/firmware/Kiosk.hpp>
 #include <puppet/firmware/Script.hpp>
+#include <puppet/testing/Allocations.hpp>
 #include <puppet/testing/TestData.hpp>
-
-#include "support/Allocations.hpp"
 
 namespace puppet::firmware {
 namespace {

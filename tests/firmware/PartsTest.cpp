@@ -21,8 +21,7 @@
 #include <puppet/firmware/SimClock.hpp>
 #include <puppet/firmware/Worker.hpp>
 #include <puppet/scene/DrawList.hpp>
-
-#include "support/Allocations.hpp"
+#include <puppet/testing/Allocations.hpp>
 
 namespace puppet::firmware {
 namespace {

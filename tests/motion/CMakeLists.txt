@@ -4,7 +4,7 @@ puppet_test(motion_tests LABEL unit
           ClipBuilderTest.cpp ClipFileTest.cpp Synthetic.cpp
   DEPS puppet::motion)
 # Replaces operator new to count allocations, so it has a program of its own.
-puppet_test(motion_sample_tests LABEL unit SOURCES SampleTest.cpp DEPS puppet::motion)
+puppet_test(motion_sample_tests LABEL unit SOURCES SampleTest.cpp DEPS puppet::motion puppet::testalloc)
 # On the shared real data (skips without it).
 puppet_test(motion_data_tests LABEL unit SOURCES RealDataTest.cpp DEPS puppet::motion)
 # The clips puppet-clips authors (tools/clips).

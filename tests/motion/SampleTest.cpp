@@ -8,25 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <puppet/motion/Sample.hpp>
-
-// Counts heap allocations so the test can show that sampling makes none.
-namespace {
-std::atomic<long> gAllocations{0};
-}  // namespace
-
-void* operator new(std::size_t n) {
-    ++gAllocations;
-    if (void* p = std::malloc(n == 0 ? 1 : n)) {
-        return p;
-    }
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
+#include <puppet/testing/Allocations.hpp>
 
 namespace puppet::motion {
 namespace {
@@ -106,13 +88,13 @@ TEST(Sample, DegenerateInputsGiveAPoseNotACrash) {
 TEST(Sample, AllocatesNothing) {
     const Clip c = ramp();
     std::array<glm::dvec3, kClipPoints> out{};
-    const long before = gAllocations.load();
     double sum = 0;
+    const puppet::testing::CountAllocations count;
     for (int i = 0; i < 1000; ++i) {
         sample(c, 0.01 * i, Wrap::Repeat, out);
         sum += out[1].y + frameAt(c, 0.01 * i, Wrap::Clamp);
     }
-    EXPECT_EQ(gAllocations.load(), before);
+    EXPECT_EQ(count.count(), 0u);
     EXPECT_GT(sum, 0);
 }
 

@@ -1,13 +1,10 @@
 # Rendering tests: scene contracts (unit), the renderer on Mesa's software renderer (render),
 # golden images (golden). GL tests skip when the machine has no headless EGL.
-add_library(puppet_render_testsupport STATIC support/AllocationCounter.cpp)
-target_include_directories(puppet_render_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
-target_link_libraries(puppet_render_testsupport PRIVATE puppet::warnings)
 
 if(TARGET puppet_scene)
   puppet_test(scene_stage_tests LABEL unit
     SOURCES DrawListTest.cpp CameraTest.cpp StageTest.cpp
-    DEPS puppet::scene puppet_render_testsupport)
+    DEPS puppet::scene puppet::testalloc)
 endif()
 
 if(TARGET puppet_render)
@@ -17,12 +14,13 @@ if(TARGET puppet_render)
 endif()
 
 if(TARGET puppet_render AND TARGET puppet_display_headless)
-  target_sources(puppet_render_testsupport PRIVATE support/RenderHarness.cpp)
+  add_library(puppet_render_testsupport STATIC support/RenderHarness.cpp)
+  target_include_directories(puppet_render_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
   target_link_libraries(puppet_render_testsupport PUBLIC puppet::render puppet::display_headless
     puppet::opencv puppet::testsupport GTest::gtest)
   puppet_test(render_tests LABEL render
     SOURCES RendererTest.cpp
-    DEPS puppet_render_testsupport)
+    DEPS puppet_render_testsupport puppet::testalloc)
 endif()
 
 if(TARGET puppet_export)

@@ -8,8 +8,8 @@
 
 #include <puppet/render/Color.hpp>
 #include <puppet/render/Renderer.hpp>
+#include <puppet/testing/Allocations.hpp>
 
-#include "AllocationCounter.hpp"
 #include "RenderHarness.hpp"
 
 namespace puppet::testing {

@@ -5,8 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <puppet/scene/Stage.hpp>
-
-#include "AllocationCounter.hpp"
+#include <puppet/testing/Allocations.hpp>
 
 namespace puppet::scene {
 namespace {

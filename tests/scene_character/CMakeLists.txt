@@ -1,7 +1,7 @@
 if(TARGET puppet::scene AND TARGET puppet::rig AND TARGET puppet::retarget)
   puppet_test(scene_character_tests LABEL unit
     SOURCES CharacterTest.cpp
-    DEPS puppet::scene puppet::rig puppet::retarget puppet::deform)
+    DEPS puppet::scene puppet::rig puppet::retarget puppet::deform puppet::testalloc)
 endif()
 if(TARGET puppet::scene AND TARGET puppet::rig AND TARGET puppet::annotation AND TARGET puppet::motion)
   puppet_test(scene_character_real_tests LABEL integration

@@ -17,32 +17,9 @@
 
 #include <puppet/scene/Character.hpp>
 #include <puppet/scene/CharacterParts.hpp>
+#include <puppet/testing/Allocations.hpp>
 
 #include "StickRig.hpp"
-
-// Counts heap allocations while `gCounting` is set (the no-allocation-per-frame tests).
-namespace {
-std::atomic<bool> gCounting{false};
-std::atomic<long> gAllocations{0};
-}  // namespace
-
-// The replacements pair malloc with free on purpose.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-void* operator new(std::size_t n) {
-    if (gCounting.load(std::memory_order_relaxed)) {
-        gAllocations.fetch_add(1, std::memory_order_relaxed);
-    }
-    if (void* p = std::malloc(n ? n : 1)) {
-        return p;
-    }
-    throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-    std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-    std::free(p);
-}
 
 namespace puppet::scene {
 namespace {
@@ -418,17 +395,16 @@ TEST(Character, NoAllocationPerFrame) {
     for (int i = 0; i < 10; ++i) {
         frame(i);
     }
-    gAllocations = 0;
-    gCounting = true;
-    auto probe = std::make_unique<int>(1);  // the counter sees allocations
-    EXPECT_EQ(gAllocations.load(), 1);
-    probe.reset();
-    gAllocations = 0;
+    {
+        const puppet::testing::CountAllocations probe;
+        auto p = std::make_unique<int>(1);
+        EXPECT_EQ(probe.count(), 1u) << "the counter sees allocations";
+    }
+    const puppet::testing::CountAllocations count;
     for (int i = 10; i < 400; ++i) {
         frame(i);
     }
-    gCounting = false;
-    EXPECT_EQ(gAllocations.load(), 0);
+    EXPECT_EQ(count.count(), 0u);
 }
 
 }  // namespace

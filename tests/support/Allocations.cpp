@@ -1,5 +1,3 @@
-#include "Allocations.hpp"
-
 #include <atomic>
 #include <cstdlib>
 #include <execinfo.h>
@@ -7,13 +5,13 @@
 #include <thread>
 #include <unistd.h>
 
+#include <puppet/testing/Allocations.hpp>
+
 namespace {
 
 std::atomic<std::size_t> gCount{0};
 std::atomic<bool> gOn{false};
 std::atomic<std::thread::id> gThread{};
-// PUPPET_ALLOC_TRACE=1: each counted allocation prints its call stack to stderr (resolve the
-// addresses with addr2line -f -C -e THE_TEST): where a frame allocates, not only that it does.
 const bool gTrace = std::getenv("PUPPET_ALLOC_TRACE") != nullptr;
 thread_local bool tTracing = false;
 
