@@ -28,12 +28,17 @@ namespace puppet::firmware {
 namespace {
 
 // A datagram socket connected to $NOTIFY_SOCKET: a path, or an abstract name written "@name".
-drivers::UniqueFd connectNotifySocket(std::string_view where) {
+// `quiet`: a reconnection on the frame loop, where only the caller reports (once).
+drivers::UniqueFd connectNotifySocket(const char* path, bool quiet = false) {
+    const std::string_view where = path != nullptr ? path : "";
     sockaddr_un addr{};
     addr.sun_family = AF_UNIX;
     if (where.size() < 2 || where.size() >= sizeof addr.sun_path ||
         (where[0] != '/' && where[0] != '@')) {
-        log::warning("service", "NOTIFY_SOCKET '" + std::string(where) + "' is not a socket path");
+        if (!quiet) {
+            log::warning("service",
+                         "NOTIFY_SOCKET '" + std::string(where) + "' is not a socket path");
+        }
         return {};
     }
     where.copy(addr.sun_path, where.size());
@@ -42,11 +47,16 @@ drivers::UniqueFd connectNotifySocket(std::string_view where) {
     }
     drivers::UniqueFd fd(::socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0));
     if (!fd) {
-        log::warning("service", "notify socket: " + drivers::errnoText(errno));
+        if (!quiet) {
+            log::warning("service", "notify socket: " + drivers::errnoText(errno));
+        }
         return {};
     }
     const auto len = static_cast<socklen_t>(offsetof(sockaddr_un, sun_path) + where.size());
     if (::connect(fd.get(), reinterpret_cast<const sockaddr*>(&addr), len) != 0) {
+        if (quiet) {
+            return {};
+        }
         log::warning("service",
                      "notify socket " + std::string(where) + ": " + drivers::errnoText(errno));
         return {};
@@ -75,16 +85,30 @@ Service::Service(int overrideMs) {
 }
 
 void Service::notify(std::string_view message) {
-    if (!socket_) {
+    if (!notifySocket_) {
         return;
     }
     // No allocation and no blocking: this runs on the frame loop (WATCHDOG=1).
-    if (::send(socket_.get(), message.data(), message.size(), MSG_DONTWAIT | MSG_NOSIGNAL) < 0) {
-        const int e = errno;
-        if (dropped_++ == 0) {
-            log::warning("service", "the service manager did not take a notification (" +
-                                        drivers::errnoText(e) + "); later drops are counted");
+    const auto send = [&] {
+        return socket_ && ::send(socket_.get(), message.data(), message.size(),
+                                 MSG_DONTWAIT | MSG_NOSIGNAL) >= 0;
+    };
+    if (send()) {
+        return;
+    }
+    int e = errno;
+    if (e != EAGAIN) {  // (EWOULDBLOCK is EAGAIN on Linux): a full queue, not a lost socket
+        // The manager's socket went away and came back (systemd re-executed itself): connect
+        // again, once, as sd_notify would.
+        socket_ = connectNotifySocket(std::getenv("NOTIFY_SOCKET"), true);
+        if (send()) {
+            return;
         }
+        e = errno;
+    }
+    if (dropped_++ == 0) {
+        log::warning("service", "the service manager did not take a notification (" +
+                                    drivers::errnoText(e) + "); later drops are counted");
     }
 }
 

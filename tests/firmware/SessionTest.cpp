@@ -514,6 +514,61 @@ TEST(KioskSession, NotifiesSystemdAndFeedsTheWatchdog) {
 #endif
 }
 
+TEST(KioskSession, TheWatchdogReachesAManagerThatReExecuted) {
+    // systemd re-executing itself makes its notify socket anew at the same path: the kiosk's
+    // connected socket goes stale, and it must connect again or the watchdog would starve.
+    const auto out = freshDir("notify-reexec");
+    const std::string sock = (out / "notify.sock").string();
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
+    const auto bindNew = [&] {
+        const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+        EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
+        return fd;
+    };
+    int fd = bindNew();
+    ASSERT_GE(fd, 0);
+    SessionOptions o;
+    o.env["NOTIFY_SOCKET"] = sock;
+    o.env["WATCHDOG_USEC"] = "300000";
+    o.args = {"--every", "0"};
+    std::string after;
+    std::atomic<bool> done{false};
+    std::thread manager([&] {
+        char buf[512];
+        bool reexecuted = false;
+        while (!done.load()) {
+            const ssize_t n = recv(fd, buf, sizeof buf, 0);
+            if (n <= 0) {
+                std::this_thread::sleep_for(std::chrono::milliseconds(2));
+                continue;
+            }
+            const std::string got(buf, static_cast<std::size_t>(n));
+            if (reexecuted) {
+                after += got + "|";
+            } else if (got.find("WATCHDOG=1") != std::string::npos) {
+                // The first feed arrived: now the manager re-executes.
+                close(fd);
+                unlink(sock.c_str());
+                fd = bindNew();
+                reexecuted = true;
+            }
+        }
+    });
+    const Session s = runSession("20000 quit\n", out / "run", o);
+    done = true;
+    manager.join();
+    close(fd);
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+#if PUPPET_HAVE_SYSTEMD
+    EXPECT_NE(after.find("WATCHDOG=1"), std::string::npos)
+        << "nothing reached the new socket: " << after;
+#else
+    GTEST_SKIP() << "built without libsystemd";
+#endif
+}
+
 TEST(KioskSession, AServiceManagerThatNeverReadsCannotStallTheLoop) {
     // A hung manager: the socket exists, its queue fills and is never read. The kiosk drops
     // what it cannot send (the log says so once) and still ends its session on time.
