@@ -469,15 +469,24 @@ TEST(KioskSession, SigtermStopsCleanly) {
         << all;
 }
 
+// A service manager's notify socket: a datagram socket bound at `path` (-1 on failure).
+int bindNotifySocket(const std::string& path, int flags = SOCK_NONBLOCK) {
+    const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | flags, 0);
+    sockaddr_un addr{};
+    addr.sun_family = AF_UNIX;
+    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", path.c_str());
+    if (fd >= 0 && bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr) != 0) {
+        close(fd);
+        return -1;
+    }
+    return fd;
+}
+
 TEST(KioskSession, NotifiesSystemdAndFeedsTheWatchdog) {
     const auto out = freshDir("notify");
     const std::string sock = (out / "notify.sock").string();
-    const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
+    const int fd = bindNotifySocket(sock);
     ASSERT_GE(fd, 0);
-    sockaddr_un addr{};
-    addr.sun_family = AF_UNIX;
-    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
-    ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
     SessionOptions o;
     o.env["NOTIFY_SOCKET"] = sock;
     o.env["WATCHDOG_USEC"] = "300000";
@@ -519,15 +528,7 @@ TEST(KioskSession, TheWatchdogReachesAManagerThatReExecuted) {
     // connected socket goes stale, and it must connect again or the watchdog would starve.
     const auto out = freshDir("notify-reexec");
     const std::string sock = (out / "notify.sock").string();
-    sockaddr_un addr{};
-    addr.sun_family = AF_UNIX;
-    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
-    const auto bindNew = [&] {
-        const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC | SOCK_NONBLOCK, 0);
-        EXPECT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
-        return fd;
-    };
-    int fd = bindNew();
+    int fd = bindNotifySocket(sock);
     ASSERT_GE(fd, 0);
     SessionOptions o;
     o.env["NOTIFY_SOCKET"] = sock;
@@ -551,7 +552,7 @@ TEST(KioskSession, TheWatchdogReachesAManagerThatReExecuted) {
                 // The first feed arrived: now the manager re-executes.
                 close(fd);
                 unlink(sock.c_str());
-                fd = bindNew();
+                fd = bindNotifySocket(sock);
                 reexecuted = true;
             }
         }
@@ -574,12 +575,8 @@ TEST(KioskSession, AServiceManagerThatNeverReadsCannotStallTheLoop) {
     // what it cannot send (the log says so once) and still ends its session on time.
     const auto out = freshDir("notify-stuck");
     const std::string sock = (out / "notify.sock").string();
-    const int fd = socket(AF_UNIX, SOCK_DGRAM | SOCK_CLOEXEC, 0);
+    const int fd = bindNotifySocket(sock, 0);
     ASSERT_GE(fd, 0);
-    sockaddr_un addr{};
-    addr.sun_family = AF_UNIX;
-    std::snprintf(addr.sun_path, sizeof addr.sun_path, "%s", sock.c_str());
-    ASSERT_EQ(bind(fd, reinterpret_cast<sockaddr*>(&addr), sizeof addr), 0);
     SessionOptions o;
     o.env["NOTIFY_SOCKET"] = sock;
     o.env["WATCHDOG_USEC"] = "30000";  // a feed every 10 ms: the queue fills within a second
