@@ -35,6 +35,23 @@ const annotation::Annotation* char1() {
     return a ? &*a : nullptr;
 }
 
+// char1's rig, built once for the benchmarks that start from it; nullptr (the benchmark then
+// reports why and skips) without the data or when it does not build.
+const rig::Rig* char1Rig(benchmark::State& state) {
+    static const auto built = []() -> Result<rig::Rig> {
+        const auto* a = char1();
+        if (!a) {
+            return fail(Errc::NotFound, "test data animated-drawings/characters/char1 not found");
+        }
+        return rig::build(*a);
+    }();
+    if (!built) {
+        state.SkipWithError(built.error().message.c_str());
+        return nullptr;
+    }
+    return &*built;
+}
+
 void BM_RigBuildChar1(benchmark::State& state) {
     const auto* a = char1();
     if (!a) {
@@ -81,14 +98,11 @@ void BM_RigBuildSynthetic(benchmark::State& state) {
 BENCHMARK(BM_RigBuildSynthetic)->Unit(benchmark::kMillisecond);
 
 void BM_RigLoadChar1(benchmark::State& state) {
-    const auto* a = char1();
-    if (!a) {
-        state.SkipWithError("test data animated-drawings/characters/char1 not found");
+    const rig::Rig* r = char1Rig(state);
+    if (r == nullptr) {
         return;
     }
-    auto r = rig::build(*a);
-    auto bytes =
-        r ? rig::encode(*r) : Result<std::vector<std::uint8_t>>(fail(Errc::Internal, "build"));
+    auto bytes = rig::encode(*r);
     if (!bytes) {
         state.SkipWithError(bytes.error().message.c_str());
         return;
@@ -103,14 +117,8 @@ BENCHMARK(BM_RigLoadChar1)->Unit(benchmark::kMillisecond);
 
 // One ARAP solve of char1's base mesh with its 15 handles moved (arms and legs rotated).
 void BM_ArapSolveChar1(benchmark::State& state) {
-    const auto* a = char1();
-    if (!a) {
-        state.SkipWithError("test data animated-drawings/characters/char1 not found");
-        return;
-    }
-    auto r = rig::build(*a);
-    if (!r) {
-        state.SkipWithError(r.error().message.c_str());
+    const rig::Rig* r = char1Rig(state);
+    if (r == nullptr) {
         return;
     }
     const auto& var = r->views[0].variants[0];
@@ -141,14 +149,8 @@ BENCHMARK(BM_ArapSolveChar1)
 
 // The ARAP precomputation of char1's base mesh (per variant, at build and at load).
 void BM_ArapPrecomputeChar1(benchmark::State& state) {
-    const auto* a = char1();
-    if (!a) {
-        state.SkipWithError("test data animated-drawings/characters/char1 not found");
-        return;
-    }
-    auto r = rig::build(*a);
-    if (!r) {
-        state.SkipWithError(r.error().message.c_str());
+    const rig::Rig* r = char1Rig(state);
+    if (r == nullptr) {
         return;
     }
     const auto& var = r->views[0].variants[0];
@@ -162,14 +164,8 @@ BENCHMARK(BM_ArapPrecomputeChar1)->Unit(benchmark::kMillisecond);
 // Spec D5 on char1's mesh (reported; expected: two-step <= step 1 only <= naive Laplacian, in
 // rigidity energy and in flipped triangles): poses with limb rotations of 30 to 90 degrees.
 void BM_ArapD5Char1(benchmark::State& state) {
-    const auto* a = char1();
-    if (!a) {
-        state.SkipWithError("test data animated-drawings/characters/char1 not found");
-        return;
-    }
-    auto r = rig::build(*a);
-    if (!r) {
-        state.SkipWithError(r.error().message.c_str());
+    const rig::Rig* r = char1Rig(state);
+    if (r == nullptr) {
         return;
     }
     const auto& view = r->views[0];
