@@ -53,7 +53,9 @@ struct Track {
     std::vector<PlaneSolution> solutions;
 };
 
-Track run(const std::vector<Limb3>& motion, bool optimize, const PlaneParams& params = {}) {
+// dt > 0 turns on the planes' turn limit (PlaneParams::turnRate) with frames dt seconds apart.
+Track run(const std::vector<Limb3>& motion, bool optimize, const PlaneParams& params = {},
+          double dt = 0) {
     Track t;
     dvec3 vp = kVc;
     double prev[2] = {0, 0};
@@ -61,7 +63,9 @@ Track run(const std::vector<Limb3>& motion, bool optimize, const PlaneParams& pa
         PlaneSolution sol;
         sol.n = kVc;
         if (optimize) {
-            sol = solvePlane({motion[i].upper, motion[i].lower, kVc, i == 0 ? kVc : vp}, params);
+            sol = solvePlane(
+                {motion[i].upper, motion[i].lower, kVc, i == 0 ? kVc : vp, i == 0 ? 0.0 : dt},
+                params);
         }
         vp = sol.n;
         const PlaneBasis b = planeBasis(kVc, kS, sol.n);
@@ -356,6 +360,95 @@ TEST(ProjectionPlane, RandomSmoothArmMotionsFlailLessAtP99) {
     RecordProperty("p99_single", std::to_string(p99Single));
     EXPECT_LT(p99Opt, p99Single);
     EXPECT_LT(meanP99[0], 0.9 * meanP99[1]) << "mean per-motion p99";
+}
+
+// The turn limit: an escape that needs no haste is spread over frames at turnRate, and the
+// optimum it heads for is the unlimited one.
+TEST(ProjectionPlane, TurnLimitSpreadsAnEscapeAtTheRate) {
+    const auto m = motionM1();
+    const Limb3& bent = m[250];  // 125 degrees of bend, the forearm 35 degrees from v_c
+    const PlaneParams params;
+    const double dt = 1.0 / 60, step = params.turnRate * dt;
+    // Held still, the unlimited planes settle where n is the optimum for v_p = n.
+    dvec3 settled = kVc;
+    for (int i = 0; i < 300; ++i) {
+        settled = solvePlane({bent.upper, bent.lower, kVc, settled}, params).n;
+    }
+    ASSERT_GT(sphereDistance(settled, kVc), 10 * step) << "the escape is many steps long";
+    dvec3 vp = kVc;
+    int limitedFrames = 0;
+    for (int frame = 0; frame < 300; ++frame) {
+        const PlaneSolution s = solvePlane({bent.upper, bent.lower, kVc, vp, dt}, params);
+        EXPECT_NEAR(glm::length(s.n), 1, 1e-12);
+        EXPECT_GT(glm::dot(s.n, kVc), 0);
+        if (s.limited) {
+            EXPECT_NEAR(sphereDistance(s.n, vp), step, 1e-12) << "frame " << frame;
+            EXPECT_GT(sphereDistance(s.optimum, vp), step);
+            ++limitedFrames;
+        } else {
+            EXPECT_LT(sphereDistance(s.n, s.optimum), 1e-12);
+        }
+        vp = s.n;
+    }
+    EXPECT_LT(sphereDistance(vp, settled), 1e-6) << "the same place, reached later";
+    EXPECT_GE(limitedFrames, static_cast<int>(sphereDistance(kVc, settled) / step) - 1);
+    // dt = 0 (and turnRate = 0) are the unlimited solver.
+    const PlaneSolution free = solvePlane({bent.upper, bent.lower, kVc, kVc}, params);
+    const PlaneSolution zero = solvePlane({bent.upper, bent.lower, kVc, kVc, 0}, params);
+    EXPECT_EQ(zero.n, free.n);
+    EXPECT_FALSE(zero.limited);
+    PlaneParams off;
+    off.turnRate = 0;
+    EXPECT_EQ(solvePlane({bent.upper, bent.lower, kVc, kVc, dt}, off).n, free.n);
+}
+
+TEST(ProjectionPlane, TurnLimitLetsGoWhenABonePointsAlongTheNormal) {
+    // The M1 forearm at 75 degrees of bend points 15 degrees from v_c, inside the default
+    // 20-degree cone: n goes to the optimum at once. With a 10-degree cone it is limited.
+    const auto m = motionM1();
+    const Limb3& bent = m[150];
+    PlaneParams params;
+    const double dt = 1.0 / 60;
+    const PlaneSolution free = solvePlane({bent.upper, bent.lower, kVc, kVc}, params);
+    ASSERT_GT(sphereDistance(free.n, kVc), 10 * kDeg) << "the bend escapes";
+    const PlaneSolution wide = solvePlane({bent.upper, bent.lower, kVc, kVc, dt}, params);
+    EXPECT_FALSE(wide.limited);
+    EXPECT_EQ(wide.n, free.n);
+    params.flailCone = 10 * kDeg;
+    const PlaneSolution narrow = solvePlane({bent.upper, bent.lower, kVc, kVc, dt}, params);
+    EXPECT_TRUE(narrow.limited);
+    EXPECT_NEAR(sphereDistance(narrow.n, kVc), params.turnRate * dt, 1e-12);
+}
+
+// With the turn limit at 60 fps the random arms keep the optimization's p99 gain (and more: a
+// fast-turning plane shows as motion of its own), and M1 still stops its flip.
+TEST(ProjectionPlane, TurnLimitKeepsTheGains) {
+    const double dt = 1.0 / 60;
+    std::vector<double> pooled[3];  // limited, unlimited, single
+    for (int motion = 0; motion < 12; ++motion) {
+        const auto m = randomArmMotion(1000 + static_cast<std::uint64_t>(motion));
+        const Track tracks[3] = {run(m, true, {}, dt), run(m, true), run(m, false)};
+        for (int k = 0; k < 3; ++k) {
+            for (int b = 0; b < 2; ++b) {
+                for (std::size_t i = 1; i < tracks[k].alpha[b].size(); ++i) {
+                    pooled[k].push_back(
+                        std::abs(wrap(tracks[k].alpha[b][i] - tracks[k].alpha[b][i - 1])));
+                }
+            }
+        }
+    }
+    const double limited = percentile(pooled[0], 0.99), unlimited = percentile(pooled[1], 0.99),
+                 single = percentile(pooled[2], 0.99);
+    RecordProperty("p99_limited_unlimited_single", std::to_string(limited) + " " +
+                                                       std::to_string(unlimited) + " " +
+                                                       std::to_string(single));
+    EXPECT_LT(limited, unlimited);
+    EXPECT_LT(limited, 0.9 * single);
+
+    const auto m1 = motionM1();
+    const Flail fs = flailing(run(m1, false), 1), fo = flailing(run(m1, true, {}, dt), 1);
+    EXPECT_LE(fo.max, fs.max / 5) << "P1 F_max with the turn limit";
+    EXPECT_LE(fo.damp, 0.5 * fs.damp) << "P1 dampening with the turn limit";
 }
 
 TEST(ProjectionPlane, BasisIsTheMinimalRotation) {

@@ -91,7 +91,7 @@ Run retargetClip(const Figure& fig, const motion::Clip& clip, Options opt, doubl
         const dvec3 root = rt.predictRoot(b, scratch.rootUnwrapped);
         const dvec3 cam(root.x + 5 * std::sin(yaw), 1.2, root.z + 5 * std::cos(yaw));
         Frame f;
-        EXPECT_TRUE(rt.step(b, scratch.points, scratch.rootUnwrapped, cam, f));
+        EXPECT_TRUE(rt.step(b, scratch.points, scratch.rootUnwrapped, cam, f, clip.frameTime));
         std::array<dvec3, 8> v{};
         std::array<double, 8> a{};
         const FigureView& fv = fig.view(f.view);

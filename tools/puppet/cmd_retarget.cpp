@@ -147,7 +147,8 @@ int runRetarget(int argc, char** argv) {
         retarget::sampleLooped(*clip, *binding, t, pose);
         const glm::dvec3 root = retargeter.predictRoot(*binding, pose.rootUnwrapped);
         const scene::Camera cam = camera->at(t, root);
-        if (auto st = retargeter.step(*binding, pose.points, pose.rootUnwrapped, cam.position, f);
+        if (auto st = retargeter.step(*binding, pose.points, pose.rootUnwrapped, cam.position, f,
+                                      clip->frameTime);
             !st) {
             std::fprintf(stderr, "puppet retarget: frame %u: %s\n", i, st.error().message.c_str());
             return cli::kExitBadInput;

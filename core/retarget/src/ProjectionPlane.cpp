@@ -350,6 +350,18 @@ PlaneSolution solvePlane(const PlaneInput& in, const PlaneParams& params) {
     if (glm::dot(n, vc) < 0) {
         n = -n;
     }
+    out.optimum = n;
+    if (params.turnRate > 0 && in.dt > 0) {
+        const dvec3 slow = slerpToward(in.vp, n, params.turnRate * in.dt);
+        const double sinCone = std::sin(params.flailCone);
+        const auto nearNormal = [&](const dvec3& v, double len) {
+            return glm::length(glm::cross(v, slow)) < sinCone * len;  // |sin(v, slow)| < sin cone
+        };
+        if (slow != n && !nearNormal(in.upper, lu) && !nearNormal(in.lower, ll)) {
+            n = slow;
+            out.limited = true;
+        }
+    }
     const Eval ev = evaluate(n, p, false);
     out.n = n;
     out.exit = PlaneExit::Solved;

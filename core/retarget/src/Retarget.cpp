@@ -160,7 +160,7 @@ dvec3 Retargeter::predictRoot(const ClipBinding& binding, const dvec3& rootUnwra
 }
 
 Status Retargeter::step(const ClipBinding& binding, Pose pose, const dvec3& rootUnwrapped,
-                        const dvec3& camera, Frame& out) {
+                        const dvec3& camera, Frame& out, double dt) {
     for (const dvec3& p : pose) {
         if (!finite(p)) {
             return fail(Errc::InvalidArgument, "pose has a non-finite joint position");
@@ -168,6 +168,9 @@ Status Retargeter::step(const ClipBinding& binding, Pose pose, const dvec3& root
     }
     if (!finite(rootUnwrapped) || !finite(camera)) {
         return fail(Errc::InvalidArgument, "root or camera position is not finite");
+    }
+    if (!(dt >= 0) || !std::isfinite(dt)) {
+        return fail(Errc::InvalidArgument, "step time is negative or not finite");
     }
     if (!(binding.skeletonLegLength > 0)) {
         return fail(Errc::InvalidArgument, "clip binding has no skeleton leg length");
@@ -245,6 +248,7 @@ Status Retargeter::step(const ClipBinding& binding, Pose pose, const dvec3& root
             in.lower = pose[at(chain[2])] - pose[at(chain[1])];
             in.vc = vc;
             in.vp = first ? vc : n_[y];
+            in.dt = first ? 0.0 : dt;
             out.plane[y] = solvePlane(in, options_.planes);
         }
         n_[y] = out.plane[y].n;

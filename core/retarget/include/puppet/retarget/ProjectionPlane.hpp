@@ -17,6 +17,13 @@ struct PlaneParams {
     double relaxStep = 0.034906585039886591;  // 2 degrees: relaxation toward v_c per frame
     double slewLimit = 0;  // > 0 turns on the optional slew limit of spec 4.7.5, rad
     double slewStep = 0.017453292519943295;  // 1 degree: step when the slew limit holds
+    // Turn limit (ours, beyond the spec): the plane turns toward the optimum at most turnRate *
+    // dt per step, unless a bone of the limb lies within flailCone of the normal's line, where
+    // it goes to the optimum at once. Flailing must be avoided now; undoing dampening can take
+    // a few frames, and a plane that turns fast shows as motion the skeleton does not make.
+    // 0 turns it off; so does PlaneInput::dt = 0.
+    double turnRate = 1.0471975511965976;      // 60 degrees per second
+    double flailCone = 0.3490658503988659;     // 20 degrees
     int maxIterations = 30;                  // per start
     bool newton = true;  // 2x2 Newton step in the tangent plane (spec 4.7.2 "optional")
 };
@@ -26,6 +33,7 @@ struct PlaneInput {
     glm::dvec3 lower{0.0};         // v_l: elbow->hand or knee->ankle
     glm::dvec3 vc{0.0, 0.0, 1.0};  // character-plane normal, unit
     glm::dvec3 vp{0.0, 0.0, 1.0};  // previous frame's normal of this skeleton limb, unit
+    double dt = 0;                 // seconds since the previous frame: 0 = no turn limit
 };
 
 enum class PlaneExit : unsigned char {
@@ -42,6 +50,8 @@ struct PlaneSolution {
     double gradNorm = 0;  // |Riemannian gradient of E| at n
     int start = -1;       // winning start (0 v_p, 1 v_c, 2 +t_a, 3 -t_a), -1 on early-out
     int iterations = 0;   // summed over the starts
+    bool limited = false;  // the turn limit held n short of the optimum
+    glm::dvec3 optimum{0.0, 0.0, 1.0};  // the descent's n before the turn limit
 };
 
 // The cost of spec 4.4 with the corrected repeller and its Riemannian gradient at unit n.

@@ -25,6 +25,7 @@
 namespace puppet::retarget {
 
 inline constexpr double kDegree = 0.017453292519943295;
+inline constexpr double kDisplayFrame = 1.0 / 60;  // s: one frame of the kiosk's display
 
 struct Options {
     bool exact = false;                 // test mode: no hysteresis, no foot dead-band (spec 0, 3.4)
@@ -108,9 +109,11 @@ public:
 
     // One frame: `pose` as sampled from the clip bound in `binding` (kClipPoints world points),
     // `rootUnwrapped` the hips position continued across loops (see ClipSampling.hpp), `camera`
-    // the camera position, world metres. Fails without touching the state on non-finite input.
+    // the camera position, world metres, `dt` the seconds shown since the previous step (the
+    // projection planes' turn limit, PlaneParams::turnRate; 0 turns it off for this step).
+    // Fails without touching the state on non-finite input.
     Status step(const ClipBinding& binding, Pose pose, const glm::dvec3& rootUnwrapped,
-                const glm::dvec3& camera, Frame& out);
+                const glm::dvec3& camera, Frame& out, double dt = kDisplayFrame);
 
     // Where step() would put the character root for this root position (for cameras that
     // follow the character).
