@@ -1,5 +1,5 @@
-// Video export: container choice, PNG sequences, our GIF encoder and MP4, each decoded back
-// (GIF and MP4 through libavformat/libavcodec, an independent decoder).
+// Video export: container choice, PNG sequences, GIF and MP4, each decoded back (GIF and MP4
+// through libavformat/libavcodec's decoders).
 
 #include <cmath>
 #include <filesystem>
@@ -11,6 +11,7 @@
 
 #include <puppet/export/VideoWriter.hpp>
 
+#ifdef PUPPET_HAVE_GIF  // GIF and MP4 come with ffmpeg; so does the decoder that checks them
 extern "C" {
 #include <libswscale/swscale.h>
 
@@ -18,6 +19,7 @@ extern "C" {
 #include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
 }
+#endif
 
 namespace puppet::video {
 namespace {
@@ -56,6 +58,7 @@ std::vector<std::uint8_t> frame(int w, int h, int i, bool hole = false) {
     return px;
 }
 
+#ifdef PUPPET_HAVE_GIF
 // Decodes every frame of a video file to RGBA with libav.
 std::vector<std::vector<std::uint8_t>> decodeAll(const fs::path& file, int& w, int& h) {
     std::vector<std::vector<std::uint8_t>> frames;
@@ -117,6 +120,8 @@ double meanAbsDiff(const std::vector<std::uint8_t>& a, const std::vector<std::ui
     }
     return sum / static_cast<double>(n);
 }
+
+#endif
 
 TEST(Export, ContainerFollowsTheName) {
     EXPECT_EQ(*containerFor("out/a.mp4"), Container::Mp4);
@@ -180,6 +185,7 @@ TEST(Export, TransparentPngKeepsStraightAlpha) {
     EXPECT_EQ(img.at<cv::Vec4b>(0, 2)[2], 255);
 }
 
+#ifdef PUPPET_HAVE_GIF
 TEST(Export, GifDecodesBackToTheFramesWithAGoodPalette) {
     const auto dir = tempDir("gif");
     constexpr int W = 64, H = 48;
@@ -250,9 +256,6 @@ TEST(Export, GifOfAPhotographicGradientHasSmallError) {
 }
 
 TEST(Export, Mp4HasEveryFrameAtTheRightRate) {
-#ifndef PUPPET_HAVE_MP4
-    GTEST_SKIP() << "this build has no MP4 export";
-#endif
     const auto dir = tempDir("mp4");
     constexpr int W = 64, H = 48;
     VideoOptions o;
@@ -280,6 +283,58 @@ TEST(Export, Mp4HasEveryFrameAtTheRightRate) {
     avformat_close_input(&fmt);
 }
 
+// A character moving over nothing: the place it left must be clear again in the next frame,
+// not keep the old picture (each frame replaces the one before).
+TEST(Export, GifTransparentAnimationLeavesNoTrail) {
+    const auto dir = tempDir("giftrail");
+    constexpr int W = 40, H = 30;
+    VideoOptions o;
+    o.transparent = true;
+    auto w = openVideo(dir / "m.gif", W, H, o);
+    ASSERT_TRUE(w);
+    for (int i = 0; i < 3; ++i) {
+        std::vector<std::uint8_t> px(static_cast<std::size_t>(W * H * 4), 0);
+        for (int y = 10; y < 20; ++y) {
+            for (int x = 4 + 12 * i; x < 12 + 12 * i; ++x) {
+                std::uint8_t* p = &px[static_cast<std::size_t>((y * W + x) * 4)];
+                p[0] = 200;
+                p[1] = 40;
+                p[2] = 40;
+                p[3] = 255;
+            }
+        }
+        ASSERT_TRUE((*w)->write({px.data(), W, H, W * 4}));
+    }
+    ASSERT_TRUE((*w)->finish());
+    int dw = 0, dh = 0;
+    const auto got = decodeAll(dir / "m.gif", dw, dh);
+    ASSERT_EQ(got.size(), 3u);
+    for (std::size_t i = 0; i < got.size(); ++i) {
+        const int x = 8 + 12 * static_cast<int>(i);
+        const auto at = [&](int px, int py, int c) {
+            return got[i][static_cast<std::size_t>((py * W + px) * 4 + c)];
+        };
+        EXPECT_EQ(at(x, 15, 3), 255) << "frame " << i << ": the square is there";
+        EXPECT_GT(at(x, 15, 0), 150) << "frame " << i << ": and red";
+        if (i > 0) {
+            EXPECT_EQ(at(x - 12, 15, 3), 0) << "frame " << i << ": where it was is clear";
+        }
+        EXPECT_EQ(at(2, 2, 3), 0) << "frame " << i;
+    }
+}
+
+#else
+TEST(Export, WithoutFfmpegGifAndMp4AreRefusedClearly) {
+    const auto dir = tempDir("noav");
+    for (const char* name : {"a.gif", "a.mp4"}) {
+        auto w = openVideo(dir / name, 64, 48, {});
+        ASSERT_FALSE(w) << name;
+        EXPECT_EQ(w.error().code, Errc::Unsupported) << name;
+        EXPECT_NE(w.error().message.find("PNG sequence"), std::string::npos) << name;
+    }
+}
+#endif
+
 TEST(Export, RefusesWhatAContainerCannotHold) {
     const auto dir = tempDir("bad");
     auto odd = openVideo(dir / "a.mp4", 63, 48, {});
@@ -296,17 +351,19 @@ TEST(Export, RefusesWhatAContainerCannotHold) {
     o = {};
     o.fps = 0;
     EXPECT_FALSE(openVideo(dir / "a.gif", 8, 8, o));
+#ifdef PUPPET_HAVE_GIF
     o = {};
     o.maxGifBytes = 8 * 8 * 4 * 2;
     auto small = openVideo(dir / "s.gif", 8, 8, o);
     ASSERT_TRUE(small);
-    const auto px = frame(8, 8, 0);
-    EXPECT_TRUE((*small)->write({px.data(), 8, 8, 32}));
-    EXPECT_TRUE((*small)->write({px.data(), 8, 8, 32}));
-    auto third = (*small)->write({px.data(), 8, 8, 32});
+    const auto px0 = frame(8, 8, 0), px1 = frame(8, 8, 1), px2 = frame(8, 8, 2);
+    EXPECT_TRUE((*small)->write({px0.data(), 8, 8, 32}));
+    EXPECT_TRUE((*small)->write({px1.data(), 8, 8, 32}));
+    auto third = (*small)->write({px2.data(), 8, 8, 32});
     ASSERT_FALSE(third);
     EXPECT_EQ(third.error().code, Errc::TooLarge);
-    EXPECT_FALSE((*small)->write({px.data(), 7, 8, 28})) << "size change";
+    EXPECT_FALSE((*small)->write({px0.data(), 7, 8, 28})) << "size change";
+#endif
 }
 
 }  // namespace

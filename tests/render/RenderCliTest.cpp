@@ -89,6 +89,9 @@ TEST_F(RenderCli, WritesNumberedPngFramesOfTheRequestedSize) {
 }
 
 TEST_F(RenderCli, WritesGifAndMp4) {
+#ifndef PUPPET_HAVE_GIF
+    GTEST_SKIP() << "this build has no GIF or MP4 export (no ffmpeg)";
+#endif
     ASSERT_EQ(render(rigAndClip() + " --size 96x72 --frames 0:6 -o " + (*dir_ / "a.gif").string()),
               0);
     std::ifstream gif(*dir_ / "a.gif", std::ios::binary);

@@ -1,13 +1,13 @@
-# puppet::export: MP4 (ffmpeg), GIF and PNG-sequence writers and the headless movie loop.
+# puppet::export: MP4 and GIF (ffmpeg), PNG-sequence writers and the headless movie loop.
 if(NOT TARGET puppet_display_headless OR NOT TARGET puppet_render)
   message(STATUS "video export: not built (needs headless EGL and the renderer)")
   return()
 endif()
-set(sources src/VideoWriter.cpp src/Gif.cpp src/PngSequence.cpp src/Movie.cpp)
+set(sources src/VideoWriter.cpp src/PngSequence.cpp src/Movie.cpp)
 if(PUPPET_HAVE_FFMPEG)
-  list(APPEND sources src/Mp4.cpp)
+  list(APPEND sources src/Mp4.cpp src/Gif.cpp)
 else()
-  list(APPEND sources src/NoMp4.cpp)
+  list(APPEND sources src/NoLibav.cpp)
 endif()
 puppet_library(export
   SOURCES ${sources}
@@ -15,5 +15,5 @@ puppet_library(export
   PRIVATE_DEPS puppet::opencv)
 if(PUPPET_HAVE_FFMPEG)
   target_link_libraries(puppet_export PRIVATE PkgConfig::LIBAV)
-  target_compile_definitions(puppet_export PUBLIC PUPPET_HAVE_MP4=1)
+  target_compile_definitions(puppet_export PUBLIC PUPPET_HAVE_MP4=1 PUPPET_HAVE_GIF=1)
 endif()

@@ -4,8 +4,6 @@
 extern "C" {
 #include <libswscale/swscale.h>
 
-#include <libavcodec/avcodec.h>
-#include <libavformat/avformat.h>
 #include <libavutil/imgutils.h>
 #include <libavutil/opt.h>
 }
@@ -14,34 +12,12 @@ extern "C" {
 #include <string>
 
 #include "Internal.hpp"
+#include "Libav.hpp"
 
 namespace puppet::video::detail {
 
 namespace {
 
-std::string avError(int code) {
-    char buf[AV_ERROR_MAX_STRING_SIZE] = {};
-    av_strerror(code, buf, sizeof buf);
-    return buf;
-}
-
-struct FormatDeleter {
-    void operator()(AVFormatContext* f) const {
-        if (f->pb != nullptr && !(f->oformat->flags & AVFMT_NOFILE)) {
-            avio_closep(&f->pb);
-        }
-        avformat_free_context(f);
-    }
-};
-struct CodecDeleter {
-    void operator()(AVCodecContext* c) const { avcodec_free_context(&c); }
-};
-struct FrameDeleter {
-    void operator()(AVFrame* f) const { av_frame_free(&f); }
-};
-struct PacketDeleter {
-    void operator()(AVPacket* p) const { av_packet_free(&p); }
-};
 struct SwsDeleter {
     void operator()(SwsContext* s) const { sws_freeContext(s); }
 };
@@ -198,11 +174,11 @@ private:
     int width_ = 0, height_ = 0;
     std::int64_t next_ = 0;
     bool finished_ = false;
-    std::unique_ptr<AVFormatContext, FormatDeleter> format_;
-    std::unique_ptr<AVCodecContext, CodecDeleter> codec_;
+    FormatPtr format_;
+    CodecPtr codec_;
     AVStream* stream_ = nullptr;  // owned by format_
-    std::unique_ptr<AVFrame, FrameDeleter> frame_;
-    std::unique_ptr<AVPacket, PacketDeleter> packet_;
+    FramePtr frame_;
+    PacketPtr packet_;
     std::unique_ptr<SwsContext, SwsDeleter> sws_;
 };
 

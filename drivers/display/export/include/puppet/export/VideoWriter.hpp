@@ -1,9 +1,10 @@
 #pragma once
 
-// Video export: MP4 (H.264 through libavcodec/libavformat, when the build has ffmpeg), GIF (our
-// own encoder: one median-cut palette for the whole animation, ordered dithering that stays
-// still from frame to frame, changed-rectangle frames, optional transparency) and PNG sequences
-// ("%04d" in the file name). The container follows the output name.
+// Video export: MP4 (H.264 through libavcodec/libavformat) and GIF (libavfilter's palettegen and
+// paletteuse: one palette for the whole animation, ordered dithering that stays still from frame
+// to frame; libavcodec's encoder stores changed rectangles; optional 1-bit transparency), both
+// when the build has ffmpeg, and PNG sequences ("%04d" in the file name). The container follows
+// the output name.
 
 #include <cstdint>
 #include <filesystem>
