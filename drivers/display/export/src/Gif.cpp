@@ -266,21 +266,7 @@ private:
     }
 
     Status encode(AVFrame* frame) {
-        int err = avcodec_send_frame(codec_.get(), frame);
-        if (err < 0) {
-            return fail(Errc::Internal, "GIF encode: " + avError(err));
-        }
-        while ((err = avcodec_receive_packet(codec_.get(), packet_.get())) >= 0) {
-            av_packet_rescale_ts(packet_.get(), codec_->time_base, stream_->time_base);
-            packet_->stream_index = stream_->index;
-            if ((err = av_interleaved_write_frame(format_.get(), packet_.get())) < 0) {
-                return fail(Errc::IoError, "GIF write: " + avError(err));
-            }
-        }
-        if (err != AVERROR(EAGAIN) && err != AVERROR_EOF) {
-            return fail(Errc::Internal, "GIF encode: " + avError(err));
-        }
-        return {};
+        return encodeAndWrite(*codec_, frame, *format_, *stream_, *packet_, "GIF");
     }
 
     // Where frame i ends, in centiseconds: rounded so the total stays on time, and at least 2

@@ -16,6 +16,8 @@ extern "C" {
 #include <memory>
 #include <string>
 
+#include <puppet/base/Result.hpp>
+
 namespace puppet::video::detail {
 
 inline std::string avError(int code) {
@@ -50,5 +52,10 @@ using CodecPtr = std::unique_ptr<AVCodecContext, CodecDeleter>;
 using FramePtr = std::unique_ptr<AVFrame, FrameDeleter>;
 using PacketPtr = std::unique_ptr<AVPacket, PacketDeleter>;
 using FilterGraphPtr = std::unique_ptr<AVFilterGraph, FilterGraphDeleter>;
+
+// Sends `frame` (nullptr: the end) to the encoder and writes every packet it has ready into
+// `stream` of `format`; `what` names the file kind in errors ("MP4", "GIF").
+Status encodeAndWrite(AVCodecContext& codec, AVFrame* frame, AVFormatContext& format,
+                      AVStream& stream, AVPacket& packet, const char* what);
 
 }  // namespace puppet::video::detail

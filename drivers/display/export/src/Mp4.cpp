@@ -153,22 +153,7 @@ private:
     Mp4Writer() = default;
 
     Status send(AVFrame* frame) {
-        int err = avcodec_send_frame(codec_.get(), frame);
-        if (err < 0) {
-            return fail(Errc::Internal, "encode: " + avError(err));
-        }
-        while ((err = avcodec_receive_packet(codec_.get(), packet_.get())) >= 0) {
-            av_packet_rescale_ts(packet_.get(), codec_->time_base, stream_->time_base);
-            packet_->stream_index = stream_->index;
-            err = av_interleaved_write_frame(format_.get(), packet_.get());
-            if (err < 0) {
-                return fail(Errc::IoError, "mp4 write: " + avError(err));
-            }
-        }
-        if (err != AVERROR(EAGAIN) && err != AVERROR_EOF) {
-            return fail(Errc::Internal, "encode: " + avError(err));
-        }
-        return {};
+        return encodeAndWrite(*codec_, frame, *format_, *stream_, *packet_, "MP4");
     }
 
     int width_ = 0, height_ = 0;
