@@ -178,11 +178,14 @@ double dampening(const Run& run) {
     return moving > 0 ? static_cast<double>(damped) / moving : 0;
 }
 
-// Bone lengths, exact-mode view/back/swap consistency and view switches are asserted. The
-// flailing measures of both modes are recorded (RecordProperty, and printed): on these walks,
-// seen mostly from the front and the back, the single plane dampens the legs and the optimized
-// planes show their bending, so the optimized p99 is the higher one (see the retarget report).
-void checkClip(const char* clipPath, double yaw) {
+// Bone lengths, exact-mode view/back/swap consistency and view switches are asserted, and
+// what the optimized planes gain over the single plane on this clip: the dampening fraction is
+// lower, and with `lowerP99` the p99 of the per-frame limb-angle change is too. Both modes'
+// measures are recorded (RecordProperty, and printed). On the fair-kids walk, seen mostly from
+// the front and the back, the p99 is level (0.0361 vs 0.0357): its top percentile is the arms
+// dropping from the T-pose and back, straight arms whose planes hardly leave the character
+// plane (see core/retarget/README.md).
+void checkClip(const char* clipPath, double yaw, bool lowerP99) {
     PUPPET_REQUIRE_DATA(charDir, "animated-drawings/characters/char1");
     PUPPET_REQUIRE_DATA(bvhPath, clipPath);
     const auto ann = annotation::importAnimatedDrawings(charDir);
@@ -231,13 +234,17 @@ void checkClip(const char* clipPath, double yaw) {
     EXPECT_LT(worst, 1e-9);
     EXPECT_EQ(inconsistent, 0);
     EXPECT_GE(switches, 2) << "a turning walk crosses the view boundaries";
+    EXPECT_LT(dOpt, dSingle) << "the optimized planes dampen less";
+    if (lowerP99) {
+        EXPECT_LT(pOpt, pSingle) << "the optimized planes flail less";
+    }
 }
 
 TEST(RealClips, FairKidsTurningWalk) {
-    checkClip("motion/fair-kids/8yr_old_walk.bvh", 0);
+    checkClip("motion/fair-kids/8yr_old_walk.bvh", 0, false);
 }
 TEST(RealClips, Cmu94TurningWalk) {
-    checkClip("motion/cmu/94_01.bvh", 0);
+    checkClip("motion/cmu/94_01.bvh", 0, true);
 }
 
 }  // namespace
