@@ -1,8 +1,10 @@
 // The whole per-character frame on real data: char1 of the predecessor, imported and rigged,
 // playing the real clips under an orbiting camera: handles reached exactly every frame (D1),
 // drawn bones at their rest lengths, every triangle drawn exactly once in group order (R13), and
-// a draw list the renderer accepts.
+// a draw list the renderer accepts; the projection planes turn at the limit of their stage-time
+// rate where they are limited.
 
+#include <array>
 #include <cmath>
 #include <vector>
 
@@ -19,7 +21,7 @@
 namespace puppet::scene {
 namespace {
 
-void playClip(const char* clipPath, double orbitRate) {
+void playClip(const char* clipPath, double orbitRate, bool planesLimited) {
     PUPPET_REQUIRE_DATA(charDir, "animated-drawings/characters/char1");
     PUPPET_REQUIRE_DATA(bvhPath, clipPath);
     auto ann = annotation::importAnimatedDrawings(charDir);
@@ -37,8 +39,10 @@ void playClip(const char* clipPath, double orbitRate) {
     Character c(*model);
     c.play(*clip, *binding);
     DrawList list;
-    double worstHandle = 0, worstBone = 0;
-    int bad = 0;
+    double worstHandle = 0, worstBone = 0, worstTurn = 0;
+    int bad = 0, limited = 0;
+    std::array<glm::dvec3, kLimbCount> prevNormal{};
+    const double maxTurn = retarget::PlaneParams{}.turnRate * clip->frameTime;
     for (std::uint32_t i = 0; i < clip->frameCount; ++i) {
         const double t = i * clip->frameTime;
         auto pose = c.advance(t);
@@ -47,6 +51,14 @@ void playClip(const char* clipPath, double orbitRate) {
         ASSERT_TRUE(
             c.update(pose->root + glm::dvec3(3.3 * std::sin(yaw), 0.95, 3.3 * std::cos(yaw))));
         const auto& f = c.frame();
+        for (std::size_t y = 0; y < kLimbCount; ++y) {
+            if (f.plane[y].limited) {
+                ++limited;
+                const double turn = retarget::sphereDistance(f.plane[y].n, prevNormal[y]);
+                worstTurn = std::max(worstTurn, std::abs(turn - maxTurn));
+            }
+            prevNormal[y] = f.plane[y].n;
+        }
         const rig::Variant& v = c.variant();
         for (std::size_t h = 0; h < v.handleVertices.size(); ++h) {
             worstHandle = std::max(
@@ -76,14 +88,19 @@ void playClip(const char* clipPath, double orbitRate) {
     EXPECT_LT(worstHandle, 1e-9 * r->heightPx);
     EXPECT_LT(worstBone, 1e-9);
     EXPECT_EQ(bad, 0);
+    EXPECT_LT(worstTurn, 1e-9) << "a limited plane turns by the rate times the stage time step";
+    if (planesLimited) {
+        EXPECT_GT(limited, 0) << "the turn limit sees the stage time";
+    }
     ::testing::Test::RecordProperty("worst_handle_px", std::to_string(worstHandle));
+    ::testing::Test::RecordProperty("limited_plane_steps", std::to_string(limited));
 }
 
 TEST(RealCharacter, Char1Dab) {
-    playClip("animated-drawings/bvh/fair1/dab.bvh", 0.8);
+    playClip("animated-drawings/bvh/fair1/dab.bvh", 0.8, false);
 }
 TEST(RealCharacter, Char1TurningWalk) {
-    playClip("motion/fair-kids/8yr_old_walk.bvh", 0.0);
+    playClip("motion/fair-kids/8yr_old_walk.bvh", 0.0, true);
 }
 
 }  // namespace
