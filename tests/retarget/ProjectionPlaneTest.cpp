@@ -226,6 +226,32 @@ TEST(ProjectionPlane, EarlyOutReturnsExactlyTheCharacterNormal) {
     EXPECT_EQ(solvePlane(in, params).exit, PlaneExit::Solved);
 }
 
+// sigma3 and the relax step are per 1/60 s frame: a step of dt seconds scales them, so two
+// steps of 1/120 s relax as far as one of 1/60 s, and the v_p attractor is as stiff per second.
+TEST(ProjectionPlane, PerFrameParametersFollowTheStepTime) {
+    const PlaneParams params;
+    PlaneInput in{{0, -1, 0}, {1, -1, 0}, kVc, dvec3(std::sin(10 * kDeg), 0, std::cos(10 * kDeg))};
+    in.dt = 1.0 / 120;
+    const dvec3 half = solvePlane(in, params).n;
+    EXPECT_NEAR(sphereDistance(half, in.vp), 1 * kDeg, 1e-12);
+    in.vp = half;
+    EXPECT_NEAR(sphereDistance(solvePlane(in, params).n, kVc), 8 * kDeg, 1e-12);
+    in.vp = dvec3(std::sin(10 * kDeg), 0, std::cos(10 * kDeg));
+    in.dt = 1.0 / 30;
+    EXPECT_NEAR(sphereDistance(solvePlane(in, params).n, kVc), 6 * kDeg, 1e-12);
+    // The attractor: at 1/120 s, exp(d^2 / (2 sigma3^2 / 2)) is exp(d^2 / 2 sigma3^2) squared.
+    const dvec3 n = glm::normalize(dvec3(0.3, 0.1, 1));
+    PlaneInput bent{{0, -1, 0}, {0, -1, 1}, kVc, kVc};  // v_c = v_p: their terms are one function
+    const double e60 = planeEnergy(n, bent, params).value;
+    bent.dt = 1.0 / 120;
+    const double e120 = planeEnergy(n, bent, params).value;
+    bent.dt = 0;
+    PlaneParams stiff = params;
+    stiff.sigma3 = params.sigma3 / std::sqrt(2.0);
+    EXPECT_NEAR(e120, planeEnergy(n, bent, stiff).value, 1e-12);
+    EXPECT_GT(e120, e60);
+}
+
 TEST(ProjectionPlane, NonFiniteInputKeepsTheCharacterPlane) {
     const double nan = std::nan("");
     const PlaneSolution s = solvePlane({{nan, 0, 0}, {0, 1, 0}, kVc, kVc}, {});

@@ -182,7 +182,7 @@ double dampening(const Run& run) {
 // what the optimized planes gain over the single plane on this clip: the dampening fraction is
 // lower, and with `lowerP99` the p99 of the per-frame limb-angle change is too. Both modes'
 // measures are recorded (RecordProperty, and printed). On the fair-kids walk, seen mostly from
-// the front and the back, the p99 is level (0.0361 vs 0.0357): its top percentile is the arms
+// the front and the back, the p99 is level (0.0362 vs 0.0357): its top percentile is the arms
 // dropping from the T-pose and back, straight arms whose planes hardly leave the character
 // plane (see core/retarget/README.md).
 void checkClip(const char* clipPath, double yaw, bool lowerP99) {

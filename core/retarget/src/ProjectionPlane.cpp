@@ -214,6 +214,11 @@ Descent descend(const dvec3& start, const Problem& p, const PlaneParams& params)
     return out;
 }
 
+// The step in frames of PlaneParams::frameTime (1 when dt is not given).
+double frames(const PlaneInput& in, const PlaneParams& params) {
+    return in.dt > 0 && params.frameTime > 0 ? in.dt / params.frameTime : 1.0;
+}
+
 Problem makeProblem(const PlaneInput& in, const PlaneParams& params) {
     Problem p;
     const dvec3 cr = glm::cross(in.upper, in.lower);
@@ -226,7 +231,7 @@ Problem makeProblem(const PlaneInput& in, const PlaneParams& params) {
     p.vp = in.vp;
     p.inv1 = 1.0 / (params.sigma1 * params.sigma1);
     p.inv2 = 1.0 / (params.sigma2 * params.sigma2);
-    p.inv3 = 1.0 / (params.sigma3 * params.sigma3);
+    p.inv3 = 1.0 / (params.sigma3 * params.sigma3 * frames(in, params));
     return p;
 }
 
@@ -296,9 +301,8 @@ PlaneSolution solvePlane(const PlaneInput& in, const PlaneParams& params) {
     }
     if (exit != PlaneExit::Solved) {
         out.exit = exit;
-        out.n = sphereDistance(in.vp, vc) <= params.relaxStep
-                    ? vc
-                    : slerpToward(in.vp, vc, params.relaxStep);
+        const double relax = params.relaxStep * frames(in, params);
+        out.n = sphereDistance(in.vp, vc) <= relax ? vc : slerpToward(in.vp, vc, relax);
         const Eval ev = evaluate(out.n, p, false);
         out.energy = ev.e;
         out.gradNorm = glm::length(ev.g);

@@ -15,6 +15,10 @@ struct PlaneParams {
     double sigma3 = 0.70;          // attractor to the previous normal v_p, rad per frame (60 fps)
     double earlyOut = 3.5 * 0.30;  // tau: |d_xt(v_c)| >= tau keeps v_c (spec 4.6), rad
     double relaxStep = 0.034906585039886591;  // 2 degrees: relaxation toward v_c per frame
+    // sigma3 and relaxStep are per frame of this many seconds (spec 4.5: 60 fps). With
+    // PlaneInput::dt > 0 they follow the real step: relaxStep * dt / frameTime, and sigma3^2 *
+    // dt / frameTime (each frame a proximal step of gradient flow, whose step is sigma3^2).
+    double frameTime = 1.0 / 60;
     double slewLimit = 0;  // > 0 turns on the optional slew limit of spec 4.7.5, rad
     double slewStep = 0.017453292519943295;  // 1 degree: step when the slew limit holds
     // Turn limit (ours, beyond the spec): the plane turns toward the optimum at most turnRate *
@@ -33,7 +37,7 @@ struct PlaneInput {
     glm::dvec3 lower{0.0};         // v_l: elbow->hand or knee->ankle
     glm::dvec3 vc{0.0, 0.0, 1.0};  // character-plane normal, unit
     glm::dvec3 vp{0.0, 0.0, 1.0};  // previous frame's normal of this skeleton limb, unit
-    double dt = 0;                 // seconds since the previous frame: 0 = no turn limit
+    double dt = 0;  // s since the previous frame: 0 = no turn limit, per-frame sigma3 and relax
 };
 
 enum class PlaneExit : unsigned char {
