@@ -120,7 +120,6 @@ void Character::play(const motion::Clip& clip, const retarget::ClipBinding& bind
 void Character::reset() {
     retargeter_.reset(options_.start);
     havePose_ = false;
-    stepped_ = false;
     haveFrame_ = false;
     vertexCount_ = triangleCount_ = partCount_ = 0;
 }
@@ -159,15 +158,15 @@ Status Character::update(const glm::dvec3& camera) {
     if (!havePose_) {
         return fail(Errc::InvalidArgument, "update() before advance()");
     }
-    // The planes' turn limit counts the time the audience sees (stage seconds, not clip time).
-    const double dt = stepped_ ? std::max(0.0, poseSeconds_ - steppedSeconds_) : 0.0;
+    // The planes' turn limit counts the time the audience sees (stage seconds, not clip time);
+    // the retargeter ignores it on its first step after reset().
+    const double dt = std::max(0.0, poseSeconds_ - steppedSeconds_);
     if (auto st =
             retargeter_.step(*binding_, pose_.points, pose_.rootUnwrapped, camera, frame_, dt);
         !st) {
         return st;
     }
     steppedSeconds_ = poseSeconds_;
-    stepped_ = true;
     const rig::Variant& v = variant();
     const std::size_t nV = v.mesh.rest.size(), nH = v.handleVertices.size();
     for (std::size_t i = 0; i < nH; ++i) {

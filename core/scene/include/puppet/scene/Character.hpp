@@ -109,7 +109,6 @@ private:
     bool havePose_ = false;
     double poseSeconds_ = 0;     // stage time of the last advance()
     double steppedSeconds_ = 0;  // stage time of the pose the retargeter last stepped to
-    bool stepped_ = false;       // since reset()
     retarget::Frame frame_;
     bool haveFrame_ = false;
     deform::ArapScratch scratch_;
