@@ -167,8 +167,12 @@ void Kiosk::Impl::enterCheck(const std::string& why) {
     std::string where = "; joints on screen:";
     for (int j = 0; j < kJointCount; ++j) {
         const glm::vec2 p = toScreen(current->annotation->joints[static_cast<std::size_t>(j)]);
-        where += " " + std::string(kJointNames[static_cast<std::size_t>(j)]) + "@" +
-                 std::to_string(std::lround(p.x)) + "," + std::to_string(std::lround(p.y));
+        where += ' ';
+        where += kJointNames[static_cast<std::size_t>(j)];
+        where += '@';
+        where += std::to_string(std::lround(p.x));
+        where += ',';
+        where += std::to_string(std::lround(p.y));
     }
     enter(State::Check, why + where);
 }

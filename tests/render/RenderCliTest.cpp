@@ -88,6 +88,16 @@ TEST_F(RenderCli, WritesNumberedPngFramesOfTheRequestedSize) {
         << "front and back views differ";
 }
 
+TEST_F(RenderCli, RendersOneLoopOfTheClipByDefault) {
+    // stand.clip: 2 frames 1/30 s apart, so one loop is [0, 1/30 s): 3 frames at 90 fps. A 4th
+    // at 1/30 s would be the next loop's first pose, shown twice when the animation repeats.
+    const fs::path pattern = *dir_ / "loop-%04d.png";
+    ASSERT_EQ(render(rigAndClip() + " --size 64x48 --fps 90 -o " + pattern.string()), 0);
+    EXPECT_TRUE(fs::exists(*dir_ / "loop-0000.png"));
+    EXPECT_TRUE(fs::exists(*dir_ / "loop-0002.png"));
+    EXPECT_FALSE(fs::exists(*dir_ / "loop-0003.png"));
+}
+
 TEST_F(RenderCli, WritesGifAndMp4) {
 #ifndef PUPPET_HAVE_GIF
     GTEST_SKIP() << "this build has no GIF or MP4 export (no ffmpeg)";

@@ -70,5 +70,32 @@ TEST(Loop, NegativeAndHugeTimesStayInTheClip) {
     EXPECT_EQ(s.loops, 0) << "a one-frame clip holds";
 }
 
+TEST(Loop, OnePassEndsOnTheClipsLastPoseWhereALoopStartsAgain) {
+    // Three frames 0.5 s apart, the hips walking 1 m per frame: duration 1 s.
+    const motion::Clip clip = testing::clipFrom(
+        {testing::tPose(), testing::translated(testing::tPose(), {1, 0, 0}),
+         testing::translated(testing::tPose(), {2, 0, 0})},
+        0.5);
+    const ClipBinding binding = *bindClip(clip);
+    const double hip0 = testing::tPose()[at(Joint::Hip)].x;
+    SampledPose s;
+    sampleLooped(clip, binding, 1.0, s);
+    EXPECT_EQ(s.loops, 1);
+    EXPECT_NEAR(s.points[at(Joint::Hip)].x, hip0, 1e-9) << "a loop closes on the first pose";
+    EXPECT_NEAR(s.rootUnwrapped.x, hip0 + 2, 1e-9);
+    sampleOnce(clip, binding, 1.0, s);
+    EXPECT_EQ(s.loops, 0);
+    EXPECT_NEAR(s.points[at(Joint::Hip)].x, hip0 + 2, 1e-9) << "one pass ends on the last pose";
+    EXPECT_NEAR(s.rootUnwrapped.x, hip0 + 2, 1e-9);
+    sampleOnce(clip, binding, 0.75, s);
+    EXPECT_NEAR(s.points[at(Joint::Hip)].x, hip0 + 1.5, 1e-9);
+    sampleOnce(clip, binding, 7.0, s);
+    EXPECT_NEAR(s.points[at(Joint::Hip)].x, hip0 + 2, 1e-9) << "clamped past the end";
+    sampleOnce(clip, binding, -3.0, s);
+    EXPECT_NEAR(s.points[at(Joint::Hip)].x, hip0, 1e-9) << "clamped before the start";
+    sampleOnce(clip, binding, std::nan(""), s);
+    EXPECT_NEAR(s.points[at(Joint::Hip)].x, hip0, 1e-9) << "a NaN time is the start";
+}
+
 }  // namespace
 }  // namespace puppet::retarget

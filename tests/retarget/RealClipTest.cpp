@@ -87,7 +87,7 @@ Run retargetClip(const Figure& fig, const motion::Clip& clip, Options opt, doubl
     SampledPose scratch;
     Run run;
     for (std::uint32_t i = 0; i < clip.frameCount; ++i) {
-        sampleLooped(clip, b, i * clip.frameTime, scratch);
+        sampleOnce(clip, b, i * clip.frameTime, scratch);
         const dvec3 root = rt.predictRoot(b, scratch.rootUnwrapped);
         const dvec3 cam(root.x + 5 * std::sin(yaw), 1.2, root.z + 5 * std::cos(yaw));
         Frame f;

@@ -96,7 +96,7 @@ int runRender(int argc, char** argv) {
                    "page, fixed camera)")
         ->check(CLI::IsMember({"stage", "story"}));
     app.add_option("--size", size, "frame size WxH (even sides for MP4)");
-    app.add_option("--frames", frames, "output frames A:B (half-open; default: the whole clip)");
+    app.add_option("--frames", frames, "output frames A:B (half-open; default: one loop of the clip)");
     app.add_option("--fps", fps, "output frame rate")->check(CLI::Range(1.0, 120.0));
     app.add_option("--characters", characters, "characters on the stage, side by side")
         ->check(CLI::Range(1, 16));
@@ -165,7 +165,10 @@ int runRender(int argc, char** argv) {
     }
     if (frames.empty()) {
         first = 0;
-        end = static_cast<std::int64_t>(std::floor(clip->duration() * fps + 1e-9)) + 1;
+        // One loop, [0, duration): the loop closes on the clip's last frame, so a frame at the
+        // duration would show the first pose again and a looping GIF would stall on it.
+        end = std::max<std::int64_t>(
+            1, static_cast<std::int64_t>(std::ceil(clip->duration() * fps - 1e-9)));
     }
 
     scene::StageOptions stageOptions;

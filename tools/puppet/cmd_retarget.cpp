@@ -144,7 +144,7 @@ int runRetarget(int argc, char** argv) {
     bool prevSwapped = false;
     for (std::uint32_t i = 0; i < clip->frameCount; ++i) {
         const double t = i * clip->frameTime;
-        retarget::sampleLooped(*clip, *binding, t, pose);
+        retarget::sampleOnce(*clip, *binding, t, pose);  // frame i is the clip's frame i
         const glm::dvec3 root = retargeter.predictRoot(*binding, pose.rootUnwrapped);
         const scene::Camera cam = camera->at(t, root);
         if (auto st = retargeter.step(*binding, pose.points, pose.rootUnwrapped, cam.position, f,

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <cmath>
 
 #include <puppet/motion/Sample.hpp>
@@ -22,6 +23,15 @@ void sampleLooped(const motion::Clip& clip, const ClipBinding& binding, double s
     out.loops = loops;
     out.rootUnwrapped =
         out.points[static_cast<std::size_t>(Joint::Hip)] + loops * binding.loopOffset;
+}
+
+void sampleOnce(const motion::Clip& clip, const ClipBinding& binding, double seconds,
+                SampledPose& out) {
+    const double local =
+        std::isfinite(seconds) ? std::clamp(seconds, 0.0, std::max(binding.duration, 0.0)) : 0.0;
+    motion::sample(clip, local, motion::Wrap::Clamp, out.points);
+    out.loops = 0;
+    out.rootUnwrapped = out.points[static_cast<std::size_t>(Joint::Hip)];
 }
 
 Status stepClip(Retargeter& retargeter, const motion::Clip& clip, const ClipBinding& binding,

@@ -20,9 +20,15 @@ struct SampledPose {
     double loops = 0;                                      // whole loops before `seconds`
 };
 
-// `seconds` may be any time (negative too); `binding` must come from bindClip(clip).
+// `seconds` may be any time (negative too); `binding` must come from bindClip(clip). A loop
+// closes on the clip's last frame: at `duration` the pose is the next loop's first one.
 void sampleLooped(const motion::Clip& clip, const ClipBinding& binding, double seconds,
                   SampledPose& out);
+
+// One pass through the clip, as a listing of its frames needs: `seconds` is clamped to
+// [0, duration] and `loops` is 0, so the last frame shows the clip's own last pose.
+void sampleOnce(const motion::Clip& clip, const ClipBinding& binding, double seconds,
+                SampledPose& out);
 
 // sampleLooped() then Retargeter::step(); `scratch` is caller-owned working memory.
 Status stepClip(Retargeter& retargeter, const motion::Clip& clip, const ClipBinding& binding,
