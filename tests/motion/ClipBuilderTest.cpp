@@ -1,10 +1,14 @@
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <unistd.h>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include <puppet/motion/ClipBuilder.hpp>
+#include <puppet/motion/ClipFile.hpp>
 
 #include "Synthetic.hpp"
 
@@ -194,6 +198,29 @@ TEST(ClipBuilder, RefusesWhatCannotBeMapped) {
     EXPECT_EQ(c.error().code, Errc::NotFound);
     Bvh empty;
     EXPECT_FALSE(buildClip(empty));
+}
+
+TEST(LoadMotion, PicksTheReaderByTheExtensionInAnyCase) {
+    namespace fs = std::filesystem;
+    const fs::path dir =
+        fs::temp_directory_path() / ("puppet-load-motion-" + std::to_string(::getpid()));
+    fs::create_directories(dir);
+    const std::string text = syntheticBvh(fair());
+    std::ofstream(dir / "Walk.BVH") << text;
+    auto fromBvh = loadMotion(dir / "Walk.BVH");
+    ASSERT_TRUE(fromBvh) << fromBvh.error().message;
+    EXPECT_EQ(fromBvh->info.name, "Walk") << "named after the file";
+    EXPECT_EQ(fromBvh->frameCount, build(text).frameCount);
+    ASSERT_TRUE(saveClip(*fromBvh, dir / "walk.Clip"));
+    auto fromClip = loadMotion(dir / "walk.Clip");
+    ASSERT_TRUE(fromClip) << fromClip.error().message;
+    EXPECT_EQ(fromClip->points, fromBvh->points);
+    std::ofstream(dir / "walk.txt") << text;
+    auto other = loadMotion(dir / "walk.txt");
+    ASSERT_FALSE(other);
+    EXPECT_EQ(other.error().code, Errc::Unsupported);
+    EXPECT_FALSE(loadMotion(dir / "missing.bvh"));
+    fs::remove_all(dir);
 }
 
 }  // namespace

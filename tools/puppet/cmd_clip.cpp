@@ -2,6 +2,8 @@
 // it maps onto the 16 drawing joints.
 // `puppet clip build FILE.bvh [--mapping MAP] -o OUT.clip`: the runtime clip.
 
+#include <algorithm>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <optional>
@@ -29,13 +31,13 @@ int badInput(const std::string& file, const std::string& message) {
 }
 
 bool isClipFile(const std::filesystem::path& p) {
-    return p.extension() == ".clip";
+    std::string ext = p.extension().string();
+    std::transform(ext.begin(), ext.end(), ext.begin(),
+                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+    return ext == ".clip";
 }
 
 Result<Clip> clipFrom(const std::string& file, const std::string& mappingPath) {
-    if (isClipFile(file)) {
-        return loadClip(file);
-    }
     std::optional<MappingFile> mapping;
     if (!mappingPath.empty()) {
         auto m = loadMappingFile(mappingPath);
@@ -44,14 +46,7 @@ Result<Clip> clipFrom(const std::string& file, const std::string& mappingPath) {
         }
         mapping = std::move(*m);
     }
-    auto bvh = loadBvh(file);
-    if (!bvh) {
-        return tl::unexpected(bvh.error());
-    }
-    BuildOptions options;
-    options.mapping = mapping ? &*mapping : nullptr;
-    options.name = std::filesystem::path(file).stem().string();
-    return buildClip(*bvh, options);
+    return loadMotion(file, mapping ? &*mapping : nullptr);
 }
 
 nlohmann::ordered_json describe(const Clip& clip) {

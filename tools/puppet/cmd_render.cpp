@@ -4,7 +4,6 @@
 // GIF or a PNG sequence (%04d in OUT). Frame f shows time f / fps; --frames is half-open.
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -18,9 +17,7 @@
 #include <puppet/display/HeadlessDisplay.hpp>
 #include <puppet/export/Movie.hpp>
 #include <puppet/export/VideoWriter.hpp>
-#include <puppet/motion/Bvh.hpp>
 #include <puppet/motion/ClipBuilder.hpp>
-#include <puppet/motion/ClipFile.hpp>
 #include <puppet/render/Renderer.hpp>
 #include <puppet/retarget/Retarget.hpp>
 #include <puppet/rig/RigFile.hpp>
@@ -41,24 +38,6 @@ int failWith(int code, const std::string& what, const std::string& message) {
     return code;
 }
 
-Result<motion::Clip> loadMotion(const std::filesystem::path& path) {
-    std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext == ".clip") {
-        return motion::loadClip(path);
-    }
-    if (ext != ".bvh") {
-        return fail(Errc::Unsupported, "expected a .bvh or .clip file");
-    }
-    auto bvh = motion::loadBvh(path);
-    if (!bvh) {
-        return tl::unexpected(bvh.error());
-    }
-    motion::BuildOptions options;
-    options.name = path.stem().string();
-    return motion::buildClip(*bvh, options);
-}
 
 bool parseSize(const std::string& text, int& w, int& h) {
     char x = 0;
@@ -153,7 +132,7 @@ int runRender(int argc, char** argv) {
         return failWith(cli::kExitBadInput, rigPath,
                         "this rig has no page with the figure inpainted out (story mode)");
     }
-    const auto clip = loadMotion(clipPath);
+    const auto clip = motion::loadMotion(clipPath);
     if (!clip) {
         return failWith(
             clip.error().code == Errc::Unsupported ? cli::kExitUsage : cli::kExitBadInput, clipPath,

@@ -3,7 +3,6 @@
 // spec 3-4) of a clip onto a rig, one frame per clip frame, seen by a camera that by default
 // follows the character. --json-lines prints one JSON object per frame; without it a summary.
 
-#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -11,9 +10,7 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
-#include <puppet/motion/Bvh.hpp>
 #include <puppet/motion/ClipBuilder.hpp>
-#include <puppet/motion/ClipFile.hpp>
 #include <puppet/retarget/ClipSampling.hpp>
 #include <puppet/retarget/Retarget.hpp>
 #include <puppet/rig/RigFile.hpp>
@@ -25,25 +22,6 @@
 namespace {
 
 using namespace puppet;
-
-puppet::Result<motion::Clip> loadMotion(const std::filesystem::path& path) {
-    std::string ext = path.extension().string();
-    std::transform(ext.begin(), ext.end(), ext.begin(),
-                   [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
-    if (ext == ".clip") {
-        return motion::loadClip(path);
-    }
-    if (ext != ".bvh") {
-        return fail(Errc::Unsupported, "expected a .bvh or .clip file");
-    }
-    auto bvh = motion::loadBvh(path);
-    if (!bvh) {
-        return tl::unexpected(bvh.error());
-    }
-    motion::BuildOptions options;
-    options.name = path.stem().string();
-    return motion::buildClip(*bvh, options);
-}
 
 const char* limbName(const std::array<Joint, 3>& chain) {
     switch (chain[0]) {
@@ -117,7 +95,7 @@ int runRetarget(int argc, char** argv) {
                      figure.error().message.c_str());
         return cli::kExitBadInput;
     }
-    const auto clip = loadMotion(clipPath);
+    const auto clip = motion::loadMotion(clipPath);
     if (!clip) {
         const std::string& msg = clip.error().message;
         const bool named = msg.find(clipPath) != std::string::npos;

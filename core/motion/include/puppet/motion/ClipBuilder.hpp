@@ -4,6 +4,7 @@
 // 16 drawing joints and the toes per frame, normalized as Clip.hpp says (metres, +Y up, frame 0
 // hips above the origin facing +Z, lowest foot point on y = 0), with the source's frame time.
 
+#include <filesystem>
 #include <string>
 
 #include <puppet/base/Result.hpp>
@@ -19,6 +20,11 @@ struct BuildOptions {
 };
 
 Result<Clip> buildClip(const Bvh& bvh, const BuildOptions& options = {});
+
+// A motion file as a clip, by its extension in any case: a .clip is read (loadClip); a .bvh is
+// parsed and built, named after the file's stem, with `mapping` as in BuildOptions (a .clip
+// ignores it). Errors: Unsupported for any other extension, else those of the readers.
+Result<Clip> loadMotion(const std::filesystem::path& path, const MappingFile* mapping = nullptr);
 
 // Metres per unit for a skeleton of the given estimated height in source units, preferring the
 // convention's usual unit when it gives a plausible human. Sets `unitName`.
