@@ -1,39 +1,11 @@
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
+#include <puppet/base/Text.hpp>
 #include <puppet/firmware/Script.hpp>
 
 namespace puppet::firmware {
-
-namespace {
-
-std::vector<std::string_view> split(std::string_view line) {
-    std::vector<std::string_view> out;
-    std::size_t i = 0;
-    while (i < line.size()) {
-        while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) {
-            ++i;
-        }
-        const std::size_t start = i;
-        while (i < line.size() && line[i] != ' ' && line[i] != '\t') {
-            ++i;
-        }
-        if (i > start) {
-            out.push_back(line.substr(start, i - start));
-        }
-    }
-    return out;
-}
-
-bool number(std::string_view s, double& out) {
-    const auto* end = s.data() + s.size();
-    auto r = std::from_chars(s.data(), end, out);
-    return r.ec == std::errc() && r.ptr == end && std::isfinite(out);
-}
-
-}  // namespace
 
 Result<Script> parseScript(std::string_view text, const std::filesystem::path& base) {
     Script script;
@@ -54,7 +26,7 @@ Result<Script> parseScript(std::string_view text, const std::filesystem::path& b
         if (!line.empty() && line.back() == '\r') {
             line.remove_suffix(1);
         }
-        const auto w = split(line);
+        const auto w = fields(line);
         if (w.empty()) {
             if (nl == text.size()) {
                 break;
@@ -63,7 +35,7 @@ Result<Script> parseScript(std::string_view text, const std::filesystem::path& b
         }
         const std::string where = "script line " + std::to_string(lineNo) + ": ";
         double ms = 0;
-        if (!number(w[0], ms) || ms < 0 || ms > 1e10) {
+        if (!parseFinite(w[0], ms) || ms < 0 || ms > 1e10) {
             return fail(Errc::ParseError,
                         where + "\"" + std::string(w[0]) + "\" is not a time in milliseconds");
         }
@@ -90,7 +62,7 @@ Result<Script> parseScript(std::string_view text, const std::filesystem::path& b
         auto numbersFrom = [&](std::size_t first) -> Status {
             for (std::size_t i = first; i < w.size(); ++i) {
                 double v = 0;
-                if (!number(w[i], v)) {
+                if (!parseFinite(w[i], v)) {
                     return fail(Errc::ParseError,
                                 where + "\"" + std::string(w[i]) + "\" is not a number");
                 }

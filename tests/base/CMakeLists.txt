@@ -1,3 +1,3 @@
 puppet_test(base_tests LABEL unit
-  SOURCES BinaryIOTest.cpp JointsTest.cpp
+  SOURCES BinaryIOTest.cpp JointsTest.cpp TextTest.cpp
   DEPS puppet::base)

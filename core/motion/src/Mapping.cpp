@@ -1,12 +1,11 @@
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdlib>
-#include <system_error>
 
 #include <glm/mat3x3.hpp>
 
 #include <puppet/base/BinaryIO.hpp>
+#include <puppet/base/Text.hpp>
 #include <puppet/motion/Skeleton.hpp>
 
 namespace puppet::motion {
@@ -283,21 +282,6 @@ Result<SkeletonMap> tryConvention(const Bvh& bvh, const NameIndex& names, const 
     return map;
 }
 
-bool parseDouble(std::string_view s, double& v) {
-    const auto [ptr, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
-    return ec == std::errc() && ptr == s.data() + s.size() && std::isfinite(v);
-}
-
-std::string_view trim(std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-        s.remove_prefix(1);
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-        s.remove_suffix(1);
-    }
-    return s;
-}
-
 }  // namespace
 
 std::string_view clipPointName(int point) {
@@ -454,7 +438,7 @@ Result<MappingFile> parseMappingFile(std::string_view text) {
         }
         if (key == "unit_scale") {
             double s = 0;
-            if (!parseDouble(value, s) || s <= 0) {
+            if (!parseFinite(value, s) || s <= 0) {
                 return bad("unit_scale must be a positive number of metres per unit, got '" +
                            std::string(value) + "'");
             }

@@ -1,7 +1,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <cstring>
+#include <cstdio>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -9,6 +9,7 @@
 #include <glm/gtc/type_ptr.hpp>
 
 #include <puppet/base/Log.hpp>
+#include <puppet/base/Text.hpp>
 #include <puppet/render/Color.hpp>
 #include <puppet/render/Renderer.hpp>
 
@@ -19,19 +20,6 @@ namespace puppet::render {
 namespace {
 
 constexpr std::uint32_t kNone = 0xffffffffu;
-
-bool hasExtension(const std::string& all, const char* name) {
-    const std::size_t n = std::strlen(name);
-    for (std::size_t pos = all.find(name); pos != std::string::npos;
-         pos = all.find(name, pos + 1)) {
-        const bool startOk = pos == 0 || all[pos - 1] == ' ';
-        const bool endOk = pos + n == all.size() || all[pos + n] == ' ';
-        if (startOk && endOk) {
-            return true;
-        }
-    }
-    return false;
-}
 
 std::string glString(GLenum name) {
     const auto* s = reinterpret_cast<const char*>(glGetString(name));
@@ -303,15 +291,15 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
         caps.glesMajor = 2;
         caps.glesMinor = 0;
     }
-    const std::string ext = glString(GL_EXTENSIONS);
+    const auto* ext = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));  // may be null
     const bool es3 = caps.glesMajor >= 3;
-    if (!es3 && !hasExtension(ext, "GL_OES_element_index_uint")) {
+    if (!es3 && !hasToken(ext, "GL_OES_element_index_uint")) {
         return fail(Errc::Unsupported,
                     "renderer: OpenGL ES 2.0 without GL_OES_element_index_uint (32-bit indices)");
     }
-    caps.srgbTextures = es3 || hasExtension(ext, "GL_EXT_sRGB");
+    caps.srgbTextures = es3 || hasToken(ext, "GL_EXT_sRGB");
     caps.mipmapSrgb = es3;
-    caps.anisotropic = hasExtension(ext, "GL_EXT_texture_filter_anisotropic");
+    caps.anisotropic = hasToken(ext, "GL_EXT_texture_filter_anisotropic");
     glGetIntegerv(GL_MAX_TEXTURE_SIZE, &caps.maxTextureSize);
     if (caps.maxTextureSize <= 0) {
         caps.maxTextureSize = 2048;

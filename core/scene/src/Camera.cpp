@@ -1,5 +1,4 @@
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <fstream>
 #include <numbers>
@@ -9,6 +8,7 @@
 #include <glm/geometric.hpp>
 #include <glm/gtc/matrix_transform.hpp>
 
+#include <puppet/base/Text.hpp>
 #include <puppet/scene/Camera.hpp>
 
 namespace puppet::scene {
@@ -18,21 +18,10 @@ namespace {
 constexpr double kDeg = std::numbers::pi / 180.0;
 constexpr double kMaxPitch = 89.0 * kDeg;
 
-std::string_view trim(std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-        s.remove_prefix(1);
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-        s.remove_suffix(1);
-    }
-    return s;
-}
-
 Result<double> number(std::string_view key, std::string_view text) {
     text = trim(text);
     double value = 0;
-    const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), value);
-    if (ec != std::errc{} || end != text.data() + text.size() || !std::isfinite(value)) {
+    if (!parseFinite(text, value)) {
         return fail(Errc::ParseError,
                     "camera: " + std::string(key) + "=" + std::string(text) + " is not a number");
     }
@@ -226,21 +215,7 @@ Result<std::vector<CameraKey>> parseCameraPath(std::string_view text) {
         if (line.empty()) {
             continue;
         }
-        std::vector<std::string_view> fields;
-        std::size_t i = 0;
-        while (i < line.size()) {
-            while (i < line.size() && (line[i] == ' ' || line[i] == '\t')) {
-                ++i;
-            }
-            const std::size_t start = i;
-            while (i < line.size() && line[i] != ' ' && line[i] != '\t') {
-                ++i;
-            }
-            if (i > start) {
-                fields.push_back(line.substr(start, i - start));
-            }
-        }
-        auto key = keyFrom(fields, "camera path line " + std::to_string(lineNo) + ": ");
+        auto key = keyFrom(fields(line), "camera path line " + std::to_string(lineNo) + ": ");
         if (!key) {
             return tl::unexpected(key.error());
         }

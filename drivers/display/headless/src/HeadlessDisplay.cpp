@@ -1,9 +1,9 @@
 #include <algorithm>
-#include <cstring>
 #include <mutex>
 #include <string>
 
 #include <puppet/base/Log.hpp>
+#include <puppet/base/Text.hpp>
 #include <puppet/display/HeadlessDisplay.hpp>
 
 #include "Egl.hpp"
@@ -13,20 +13,6 @@ namespace puppet::display {
 namespace egl {
 
 namespace {
-
-bool listHas(const char* list, const char* name) {
-    if (list == nullptr) {
-        return false;
-    }
-    const std::string all = list;
-    const std::size_t n = std::strlen(name);
-    for (std::size_t p = all.find(name); p != std::string::npos; p = all.find(name, p + 1)) {
-        if ((p == 0 || all[p - 1] == ' ') && (p + n == all.size() || all[p + n] == ' ')) {
-            return true;
-        }
-    }
-    return false;
-}
 
 using GetPlatformDisplayExt = EGLDisplay (*)(EGLenum, void*, const EGLint*);
 using QueryDevicesExt = EGLBoolean (*)(EGLint, EGLDeviceEXT*, EGLint*);
@@ -40,7 +26,7 @@ Result<std::pair<EGLDisplay, std::string>> platformDisplay() {
         return fail(Errc::Unsupported, "EGL has no eglGetPlatformDisplayEXT");
     }
     std::string tried;
-    if (listHas(client, "EGL_MESA_platform_surfaceless")) {
+    if (hasToken(client, "EGL_MESA_platform_surfaceless")) {
         EGLDisplay d =
             getPlatformDisplay(EGL_PLATFORM_SURFACELESS_MESA, EGL_DEFAULT_DISPLAY, nullptr);
         if (d != EGL_NO_DISPLAY) {
@@ -48,7 +34,7 @@ Result<std::pair<EGLDisplay, std::string>> platformDisplay() {
         }
         tried += "surfaceless: " + errorName(eglGetError()) + "; ";
     }
-    if (listHas(client, "EGL_EXT_platform_device")) {
+    if (hasToken(client, "EGL_EXT_platform_device")) {
         auto query = reinterpret_cast<QueryDevicesExt>(eglGetProcAddress("eglQueryDevicesEXT"));
         EGLDeviceEXT devices[8];
         EGLint count = 0;
@@ -126,7 +112,7 @@ Connection::~Connection() {
 }
 
 bool Connection::hasExtension(const char* name) const {
-    return listHas(eglQueryString(display_, EGL_EXTENSIONS), name);
+    return hasToken(eglQueryString(display_, EGL_EXTENSIONS), name);
 }
 
 void Context::reset() {
@@ -204,9 +190,9 @@ struct HeadlessDisplay::Impl {
 Status HeadlessDisplay::Impl::buildFramebuffers() {
     const int w = config.size.width, h = config.size.height;
     const bool es3 = glesMajor >= 3;
-    const std::string ext = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));
+    const auto* ext = reinterpret_cast<const char*>(glGetString(GL_EXTENSIONS));  // may be null
     auto has = [&](const char* e) {
-        return ext.find(e) != std::string::npos;
+        return hasToken(ext, e);
     };
     GLenum colorFormat = GL_RGBA4;
     if (es3) {

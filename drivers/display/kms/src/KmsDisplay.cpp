@@ -1,4 +1,3 @@
-#include <cstring>
 #include <string>
 #include <utility>
 #include <vector>
@@ -8,6 +7,7 @@
 #include <GLES2/gl2.h>
 
 #include <puppet/base/Log.hpp>
+#include <puppet/base/Text.hpp>
 #include <puppet/display/KmsDisplay.hpp>
 #include <puppet/display/kms/Presenter.hpp>
 
@@ -19,20 +19,6 @@ namespace {
 
 std::string eglError() {
     return "EGL error 0x" + std::to_string(eglGetError());
-}
-
-bool hasToken(const char* list, const char* name) {
-    if (list == nullptr) {
-        return false;
-    }
-    const std::string all = list;
-    const std::size_t n = std::strlen(name);
-    for (std::size_t p = all.find(name); p != std::string::npos; p = all.find(name, p + 1)) {
-        if ((p == 0 || all[p - 1] == ' ') && (p + n == all.size() || all[p + n] == ' ')) {
-            return true;
-        }
-    }
-    return false;
 }
 
 // EGL handles with RAII (destroyed in reverse order of creation by KmsDisplay's members).
