@@ -32,14 +32,8 @@ puppet_library(firmware
               puppet::opencv glm::glm Threads::Threads
   PRIVATE_DEPS nlohmann_json::nlohmann_json ZLIB::ZLIB)
 target_compile_definitions(puppet_firmware PRIVATE PUPPET_FIRMWARE_VERSION="${PROJECT_VERSION}")
-if(TARGET puppet::display_headless)
-  target_link_libraries(puppet_firmware PRIVATE puppet::display_headless)
-  target_compile_definitions(puppet_firmware PRIVATE PUPPET_HAVE_EGL=1)
-endif()
-if(TARGET puppet::display_kms)
-  target_link_libraries(puppet_firmware PRIVATE puppet::display_kms)
-  target_compile_definitions(puppet_firmware PRIVATE PUPPET_HAVE_KMS=1)
-endif()
+# Every display backend this build has (KMS, headless EGL), behind display::builtinBackends().
+target_link_libraries(puppet_firmware PRIVATE puppet::display_all)
 if(PUPPET_HAVE_SYSTEMD)
   target_link_libraries(puppet_firmware PRIVATE PkgConfig::LIBSYSTEMD)
   target_compile_definitions(puppet_firmware PRIVATE PUPPET_HAVE_SYSTEMD=1)

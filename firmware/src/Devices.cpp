@@ -7,15 +7,12 @@
 #include <opencv2/imgproc.hpp>
 
 #include <puppet/base/Log.hpp>
+#include <puppet/display/Backends.hpp>
 #include <puppet/display/Factory.hpp>
 #include <puppet/display/Rotation.hpp>
 #include <puppet/drivers/MemoryFileSystem.hpp>
 #include <puppet/firmware/Devices.hpp>
 #include <puppet/image/Read.hpp>
-
-#if PUPPET_HAVE_EGL
-#include <puppet/display/HeadlessDisplay.hpp>
-#endif
 
 namespace puppet::firmware {
 
@@ -354,27 +351,17 @@ void openDisplayFor(Devices& d, const BoardConfig& board) {
     dc.kmsDevice = board.display.kmsDevice;
     dc.kmsConnector = board.display.kmsConnector;
     dc.kmsMode = board.display.kmsMode;
+    // The board's order, from the backends this build has (display::builtinBackends: KMS and
+    // headless EGL when their libraries were found); a named one that is not built says so.
+    const std::vector<display::Backend> builtin = display::builtinBackends();
     std::vector<display::Backend> backends;
     auto add = [&](const std::string& name) {
-#if PUPPET_HAVE_EGL
-        if (name == "headless") {
-            backends.push_back(
-                {"headless",
-                 [](const display::DisplayConfig& c) -> Result<std::unique_ptr<display::Display>> {
-                     display::HeadlessConfig hc;
-                     hc.size = c.size;
-                     hc.rotation = c.rotation;
-                     hc.samples = c.samples;
-                     hc.refreshHz = c.refreshHz;
-                     auto h = display::HeadlessDisplay::open(hc);
-                     if (!h) {
-                         return tl::unexpected(h.error());
-                     }
-                     return std::unique_ptr<display::Display>(std::move(*h));
-                 }});
-            return;
+        for (const display::Backend& b : builtin) {
+            if (b.name == name) {
+                backends.push_back(b);
+                return;
+            }
         }
-#endif
         if (name != "null") {
             backends.push_back(
                 {name,

@@ -15,6 +15,13 @@ target_compile_definitions(puppet_firmware_sessions PUBLIC
 puppet_test(firmware_tests LABEL unit
   SOURCES BoardConfigTest.cpp PartsTest.cpp
   DEPS puppet::firmware nlohmann_json::nlohmann_json puppet::testalloc)
+# Which display backends the firmware can open in this build (display::builtinBackends).
+if(TARGET puppet::display_kms)
+  target_compile_definitions(firmware_tests PRIVATE PUPPET_TEST_HAVE_KMS=1)
+endif()
+if(TARGET puppet::display_headless)
+  target_compile_definitions(firmware_tests PRIVATE PUPPET_TEST_HAVE_EGL=1)
+endif()
 
 puppet_test(firmware_frame_loop_tests LABEL integration TIMEOUT 600
   SOURCES FrameLoopTest.cpp

@@ -101,6 +101,36 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{"0 quit now", "\"quit\" takes no arguments"},
                       BadLine{"0", "a device is missing"}));
 
+// --- the display chain ---------------------------------------------------------------------------
+
+TEST(DisplayChain, TheBoardsOrderIsTriedWithTheBackendsThisBuildHas) {
+    // The rpi5 order, with a KMS device that is not there: KMS must really be tried (its own
+    // error), then headless, then null; the kiosk always gets a display.
+    BoardConfig board;
+    board.display.backends = {"kms", "headless"};
+    board.display.kmsDevice = "/nonexistent/dri/card9";
+    board.display.width = 64;
+    board.display.height = 48;
+    board.display.samples = 0;
+    Devices d;
+    openDisplayDevice(d, board);
+    ASSERT_TRUE(d.display);
+    ASSERT_FALSE(d.displayAttempts.empty());
+    const std::string& kms = d.displayAttempts.front();
+    EXPECT_EQ(kms.rfind("kms (", 0), 0u) << kms;
+#if PUPPET_TEST_HAVE_KMS
+    EXPECT_EQ(kms.find("not built"), std::string::npos) << kms;
+    EXPECT_NE(kms.find("/nonexistent/dri/card9"), std::string::npos) << kms;
+#else
+    EXPECT_NE(kms.find("not built into this firmware"), std::string::npos) << kms;
+#endif
+#if PUPPET_TEST_HAVE_EGL
+    ASSERT_GE(d.displayAttempts.size(), 2u);
+    EXPECT_EQ(d.displayAttempts[1], "headless");
+    EXPECT_EQ(d.display->name(), "headless");
+#endif
+}
+
 // --- sim clock -----------------------------------------------------------------------------------
 
 TEST(SimClock, SkipsAheadAndPausesWithoutGoingBack) {
