@@ -335,6 +335,18 @@ TEST(Export, WithoutFfmpegGifAndMp4AreRefusedClearly) {
 }
 #endif
 
+TEST(Export, AFolderThatIsNotThereIsRefusedWithoutACrash) {
+    // Opening fails half-way (the muxer exists, the file cannot be made): the writer must
+    // clean up without finishing a video it never started.
+    const auto dir = tempDir("nofolder");
+    for (const char* name : {"a.mp4", "a.gif", "f%d.png"}) {
+        auto w = openVideo(dir / "missing" / name, 64, 48, {});
+        ASSERT_FALSE(w) << name;
+        EXPECT_NE(w.error().message.find("missing"), std::string::npos)
+            << name << ": " << w.error().message;
+    }
+}
+
 TEST(Export, RefusesWhatAContainerCannotHold) {
     const auto dir = tempDir("bad");
     auto odd = openVideo(dir / "a.mp4", 63, 48, {});

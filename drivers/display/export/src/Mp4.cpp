@@ -107,11 +107,12 @@ public:
         }
         const int* bt709 = sws_getCoefficients(SWS_CS_ITU709);
         sws_setColorspaceDetails(m->sws_.get(), bt709, 1, bt709, 0, 0, 1 << 16, 1 << 16);
+        m->open_ = true;
         return std::unique_ptr<VideoWriter>(m.release());
     }
 
     ~Mp4Writer() override {
-        if (!finished_ && format_) {
+        if (open_ && !finished_) {  // not when open() failed half-way: no packet, no header
             (void)finish();
         }
     }
@@ -158,6 +159,7 @@ private:
 
     int width_ = 0, height_ = 0;
     std::int64_t next_ = 0;
+    bool open_ = false;  // open() got to the end
     bool finished_ = false;
     FormatPtr format_;
     CodecPtr codec_;
