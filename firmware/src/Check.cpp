@@ -160,6 +160,7 @@ void Kiosk::Impl::enterCheck(const std::string& why) {
     check.dragJoint = -1;
     check.selectedPart = -1;
     check.showWhenRebuilt = false;
+    check.undo.clear();  // undo takes back this visit's corrections, never another child's
     refreshCheckCache();
     layoutCheck();
     clearStage();
@@ -255,6 +256,8 @@ void Kiosk::Impl::checkButton(Button b) {
         annotation::Annotation prev = std::move(check.undo.back());
         check.undo.pop_back();
         current->annotation = std::move(prev);
+        check.selectedPart = -1;  // the parts may differ now
+        check.dragJoint = -1;
         refreshCheckCache();
         note("correction undone");
         rebuild();
@@ -290,7 +293,8 @@ void Kiosk::Impl::checkGesture(const drivers::Gesture& g) {
                 return;
             }
         }
-        if (check.tool == Tool::Parts && check.selectedPart >= 0) {
+        if (check.tool == Tool::Parts && check.selectedPart >= 0 &&
+            static_cast<std::size_t>(check.selectedPart) < a.parts.size()) {
             const auto attrs = partAttributeRects();
             for (std::size_t i = 0; i < attrs.size(); ++i) {
                 if (!attrs[i].contains(g.x, g.y)) {

@@ -1023,7 +1023,7 @@ void Kiosk::Impl::startShow() {
     }
     clipIndex = 0;
     clipStartedAt = 0;
-    showSaved = current->galleryId != 0;
+    showSaved = current->galleryId != 0 && !current->corrected;
     buildStage({current.get()}, true);
     showStartedAt = seconds();
     enter(State::Show, "clip " + showClips[0]->name + "; " + showDetail);
@@ -1085,22 +1085,35 @@ void Kiosk::Impl::turnView() {
 }
 
 void Kiosk::Impl::saveCurrent() {
-    if (!current || current->galleryId != 0 || !dev.gallery || showSaved) {
+    // A new character is saved once; one a helper corrected after it was saved replaces its
+    // entry, so the gallery and the attract loop keep the corrected figure.
+    if (!current || !dev.gallery || showSaved || (current->galleryId != 0 && !current->corrected)) {
         return;
     }
     showSaved = true;
     std::shared_ptr<CharacterAsset> c = current;
+    const drivers::EntryId existing = c->galleryId;
     drivers::Gallery* g = dev.gallery.get();
-    worker->submit([this, c, g, l = loop.get()] {
+    worker->submit([this, c, existing, g, l = loop.get()] {
         auto entry = encodeCharacter(*c, unixMs());
-        Result<drivers::EntryId> id =
-            entry ? g->save(*entry) : Result<drivers::EntryId>(tl::unexpected(entry.error()));
+        Result<drivers::EntryId> id = tl::unexpected(Error{Errc::Internal, "not saved"});
+        if (!entry) {
+            id = tl::unexpected(entry.error());
+        } else if (existing != 0) {
+            const Status st = g->replace(existing, *entry);
+            id = st ? Result<drivers::EntryId>(existing)
+                    : Result<drivers::EntryId>(tl::unexpected(st.error()));
+        } else {
+            id = g->save(*entry);
+        }
         const std::size_t total = g->size();
-        l->post([this, c, id, total] {
+        l->post([this, c, existing, id, total] {
             if (id) {
                 c->galleryId = *id;
-                note("saved to the gallery as entry " + std::to_string(*id) + " (" +
-                     std::to_string(total) + " entries)");
+                c->corrected = false;
+                note(std::string(existing ? "correction saved to the gallery entry "
+                                          : "saved to the gallery as entry ") +
+                     std::to_string(*id) + " (" + std::to_string(total) + " entries)");
                 return;
             }
             saveError = id.error().message;

@@ -399,6 +399,40 @@ TEST(KioskSession, AHelperCorrectsTheFigureOnTheCheckScreen) {
     EXPECT_GE(show->tMs, 13000);
 }
 
+TEST(KioskSession, ACorrectionAfterTheShowReplacesTheSavedEntry) {
+    // The child's character is shown and saved; a helper then holds play, corrects the figure
+    // on the check screen and plays it again: the gallery entry must hold the corrected rig.
+    const fs::path photo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(photo)) << photo;
+    const auto dir = freshDir("correct-saved");
+    SessionOptions o = framesOff();
+    const std::string start =
+        "0 camera show " + photo.string() + "\n" + press(500) + "4000 button play press\n" +
+        "5200 button play release\n";
+    const Session probe = runSession(start + "7000 quit\n", dir / "probe", o);
+    ASSERT_EQ(probe.exitCode, 0) << probe.dump();
+    ASSERT_NE(probe.find("show", "saved to the gallery as entry 1"), nullptr) << probe.dump();
+    const KioskEvent* check = probe.find("check", "helper: long press on play");
+    ASSERT_NE(check, nullptr) << probe.dump();
+    const auto torso = jointOnScreen(check->detail, "torso");
+    const auto hip = jointOnScreen(check->detail, "hip");
+    ASSERT_TRUE(torso && hip) << check->detail;
+    const int x = static_cast<int>(torso->first), y = static_cast<int>(torso->second);
+    const int dy = static_cast<int>(std::max(20.0f, (hip->second - torso->second) / 3));
+    const Session s = runSession(start + "6000 touch drag " + std::to_string(x) + " " +
+                                     std::to_string(y) + " " + std::to_string(x) + " " +
+                                     std::to_string(y + dy) + "\n" + press(9000) +
+                                     "14000 quit\n",
+                                 dir / "edit", o);
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* moved = s.find("check", "correction: joint torso moved");
+    ASSERT_NE(moved, nullptr) << s.dump();
+    const KioskEvent* saved =
+        s.find("show", "correction saved to the gallery entry 1", s.indexOf(moved));
+    ASSERT_NE(saved, nullptr) << s.dump();
+    EXPECT_EQ(s.count("show", "saved to the gallery as entry"), 1u) << "no second entry";
+}
+
 TEST(KioskSession, TheCheckScreenGoesOnByItself) {
     PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char5/image.png");  // six arms
     const Session s =
