@@ -176,6 +176,11 @@ const Breakage kBreakages[] = {
          a.joints[6] = {-30.0, 148.0};
      },
      "joint right_hand: (-30.000000, 148.000000) is outside the drawing"},
+    {"JointFarOutsideDoesNotWrapIntoTheDrawing",
+     [](Annotation& a) {
+         a.joints[6].x += 4294967296.0;  // 2^32 px on: an int would wrap back to the same pixel
+     },
+     "joint right_hand: (4294967"},
     {"JointOutsideMask",
      [](Annotation& a) {
          a.joints[9] = {190.0, 20.0};
@@ -266,6 +271,10 @@ const Breakage kBreakages[] = {
     {"TransformSingular",
      [](Annotation& a) { part(a, 13).transformRight = glm::dmat3(0.0, 0, 0, 0, 0, 0, 0, 0, 1); },
      "transform_right is singular"},
+    {"TransformShiftTooFar", [](Annotation& a) { (*part(a, 10).transformLeft)[2][0] = 1e200; },
+     "transform_left moves the part more than"},
+    {"TransformScaleTooLarge", [](Annotation& a) { (*part(a, 10).transformLeft)[0][0] = 1e6; },
+     "transform_left scales the part more than 64 times"},
     {"TransformNotFinite", [](Annotation& a) { (*part(a, 10).transformLeft)[2][0] = INFINITY; },
      "transform_left is not finite"},
     {"SourceSingular", [](Annotation& a) { a.source.drawingToImage = cv::Matx33d::zeros(); },

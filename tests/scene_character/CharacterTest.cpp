@@ -6,6 +6,7 @@
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <memory>
 #include <new>
 #include <numbers>
@@ -310,6 +311,34 @@ TEST(Character, PartsRideOnTheDeformedMesh) {
         const double w = keyviewWeight(f.theta);
         EXPECT_NEAR(eye.anchor.x, -0.5 + (-6) * (1 - w) + 6 * w, 1e-9);
         EXPECT_EQ(eye.visible, !f.back);
+    }
+}
+
+TEST(Character, APartMovedFarOffTheMeshIsHiddenNotACrash) {
+    // A keyview that throws the eye 1e200 px away (or to a non-finite place): no triangle can
+    // hold or be nearest to it, so the part is not drawn; the head and the rest still are.
+    for (const double shift : {1e200, std::numeric_limits<double>::infinity()}) {
+        rig::Rig r = testing::stickRig();
+        for (auto& v : r.views) {
+            v.parts[1].keyLeft[2][0] = shift;
+            v.parts[1].keyRight[2][0] = shift;
+        }
+        auto model = CharacterModel::create(r);
+        if (!model) {
+            continue;  // refused when the rig is made: also fine
+        }
+        const motion::Clip clip = retarget::testing::clipFrom(wavingMotion(30, 0.5));
+        const retarget::ClipBinding binding = *retarget::bindClip(clip);
+        Character c(*model);
+        c.play(clip, binding);
+        for (int i = 0; i < 30; ++i) {
+            ASSERT_TRUE(c.advance(i / 60.0));
+            ASSERT_TRUE(c.update(orbit(0.2 * i, {0, 0, 0})));
+            const auto parts = c.parts();
+            ASSERT_EQ(parts.size(), 2u);
+            EXPECT_FALSE(parts[1].visible) << "shift " << shift << ", frame " << i;
+            EXPECT_GE(parts[0].triangle, 0);
+        }
     }
 }
 

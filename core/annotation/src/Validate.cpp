@@ -78,10 +78,22 @@ bool finite(const glm::dmat3& t) {
     return true;
 }
 
-// Empty when `t` is a finite, invertible 2D affine transform (bottom row 0 0 1).
-std::string checkAffine(const glm::dmat3& t) {
+// Empty when `t` is a finite, invertible 2D affine transform (bottom row 0 0 1) that keeps a
+// part near its drawing: a shift of at most `maxShift` px and a scale of at most 64.
+std::string checkAffine(const glm::dmat3& t, double maxShift) {
     if (!finite(t)) {
         return "is not finite";
+    }
+    if (std::abs(t[2][0]) > maxShift || std::abs(t[2][1]) > maxShift) {
+        return "moves the part more than " + std::to_string(std::lround(maxShift)) +
+               " px (4 drawing sizes)";
+    }
+    for (int c = 0; c < 2; ++c) {
+        for (int r = 0; r < 2; ++r) {
+            if (std::abs(t[c][r]) > 64.0) {
+                return "scales the part more than 64 times";
+            }
+        }
     }
     // glm is column-major: t[column][row]; the bottom row is t[0][2], t[1][2], t[2][2].
     if (std::abs(t[0][2]) > 1e-9 || std::abs(t[1][2]) > 1e-9 || std::abs(t[2][2] - 1.0) > 1e-9) {
@@ -121,6 +133,7 @@ Status validate(const Annotation& a) {
         return fail(Errc::Corrupt, "the drawing image is empty");
     }
     const cv::Size size = a.image.size();
+    const double maxShift = 4.0 * std::max(size.width, size.height);  // keyview shift bound
     if (size.width > kMaxImageSide || size.height > kMaxImageSide) {
         return fail(Errc::TooLarge, "the drawing is " + std::to_string(size.width) + "x" +
                                         std::to_string(size.height) + ", more than " +
@@ -153,9 +166,12 @@ Status validate(const Annotation& a) {
             if (!std::isfinite(p.x) || !std::isfinite(p.y)) {
                 return fail(Errc::Corrupt, "joint " + jn + ": position is not finite");
             }
-            const int x = static_cast<int>(std::lround(p.x));
-            const int y = static_cast<int>(std::lround(p.y));
-            if (x < 0 || y < 0 || x >= size.width || y >= size.height) {
+            // In double first: a huge coordinate must not wrap into the drawing as an int.
+            const bool inside =
+                p.x >= -0.5 && p.y >= -0.5 && p.x < size.width - 0.5 && p.y < size.height - 0.5;
+            const int x = inside ? static_cast<int>(std::lround(p.x)) : -1;
+            const int y = inside ? static_cast<int>(std::lround(p.y)) : -1;
+            if (!inside || x < 0 || y < 0 || x >= size.width || y >= size.height) {
                 return fail(Errc::Corrupt, "joint " + jn + ": (" + std::to_string(p.x) + ", " +
                                                std::to_string(p.y) + ") is outside the drawing");
             }
@@ -338,12 +354,12 @@ Status validate(const Annotation& a) {
             }
         }
         if (p.transformLeft) {
-            if (auto e = checkAffine(*p.transformLeft); !e.empty()) {
+            if (auto e = checkAffine(*p.transformLeft, maxShift); !e.empty()) {
                 return fail(Errc::Corrupt, pn + ": transform_left " + e);
             }
         }
         if (p.transformRight) {
-            if (auto e = checkAffine(*p.transformRight); !e.empty()) {
+            if (auto e = checkAffine(*p.transformRight, maxShift); !e.empty()) {
                 return fail(Errc::Corrupt, pn + ": transform_right " + e);
             }
         }

@@ -26,14 +26,19 @@ glm::dmat2 rotation(double a) {
     return glm::dmat2(c, s, -s, c);  // columns
 }
 
+// Drawings are at most 8192 px a side: an anchor this far out is a broken keyview.
+constexpr double kFarPx = 1e6;
+
 // The rest triangle of `v` containing p, via the grid; -1 if none.
 int locate(const VariantOrder& o, const rig::Mesh& m, const dvec2& p, double b[3]) {
     const TriangleGrid& g = o.grid;
-    const int x = static_cast<int>(std::floor((p.x - g.origin.x) / g.cell));
-    const int y = static_cast<int>(std::floor((p.y - g.origin.y) / g.cell));
-    if (x < 0 || y < 0 || x >= g.cols || y >= g.rows) {
+    // In double first: a far or non-finite point must not overflow the int cast.
+    const double fx = std::floor((p.x - g.origin.x) / g.cell);
+    const double fy = std::floor((p.y - g.origin.y) / g.cell);
+    if (!(fx >= 0 && fy >= 0 && fx < g.cols && fy < g.rows)) {
         return -1;
     }
+    const int x = static_cast<int>(fx), y = static_cast<int>(fy);
     const auto c = static_cast<std::size_t>(y * g.cols + x);
     for (std::uint32_t i = g.start[c]; i < g.start[c + 1]; ++i) {
         const std::uint32_t t = g.triangles[i];
@@ -229,6 +234,13 @@ void Character::updateParts() {
             layer.anchor);
         s.map = parent ? parent->map * local : local;
         s.anchor = apply(s.map, layer.anchor);
+        // A part thrown far off its drawing (a broken keyview) has no triangle to ride on, and
+        // barycentrics lose all precision out there: it is not drawn.
+        if (!(std::abs(s.anchor.x) < kFarPx && std::abs(s.anchor.y) < kFarPx)) {
+            s.triangle = -1;
+            s.visible = false;
+            continue;
+        }
         // Spec 3.9.3: ride on the deformed triangle under the moved anchor.
         double b[3] = {1, 0, 0};
         int t = locate(o, mesh, s.anchor, b);
@@ -236,6 +248,10 @@ void Character::updateParts() {
             t = nearest(o, mesh, s.anchor, layer.attachSegment, b);
         }
         s.triangle = t;
+        if (t < 0) {
+            s.visible = false;
+            continue;
+        }
         const auto& tri = mesh.triangles[static_cast<std::size_t>(t)];
         const dvec2 r0 = mesh.rest[tri[0]], r1 = mesh.rest[tri[1]], r2 = mesh.rest[tri[2]];
         const dvec2 d0 = deformed_[tri[0]], d1 = deformed_[tri[1]], d2 = deformed_[tri[2]];
