@@ -581,6 +581,36 @@ TEST(Retarget, EscapedStaticPoseConvergesGeometrically) {
     RecordProperty("settled_after_frames", settled);
 }
 
+// The planes are carried with the character plane: a camera swinging round a still pose at
+// 150 degrees per second (faster than the turn limit) leaves each limb's plane where it sits
+// relative to the view, as with a still camera, instead of dragging behind.
+TEST(Retarget, PlanesTurnWithTheCamera) {
+    Fixture fx;
+    PosePoints pose = testing::tPose();
+    testing::setChain(pose, Joint::LeftShoulder, Joint::LeftElbow, Joint::LeftHand, {1, 0, 0}, 0.3,
+                      {0.3, 0, 1}, 0.27);  // forearm toward the camera: an escaped plane
+    // The pose turns with the camera, so the view of it stays the same.
+    Retargeter still(fx.figure);
+    Retargeter swung(fx.figure);
+    double maxDiff = 0;
+    for (int i = 0; i < 240; ++i) {
+        const double yaw = i < 60 ? 0.0 : 150 * kDeg * (i - 60) / 60.0;
+        const PosePoints turned = testing::yawed(pose, yaw, pose[at(Joint::Hip)]);
+        const Frame a = stepPose(still, fx.binding, pose, orbitCamera(still, fx.binding, pose, 0));
+        const Frame b =
+            stepPose(swung, fx.binding, turned, orbitCamera(swung, fx.binding, turned, yaw));
+        const dvec3 na = a.plane[at(Limb::LeftArm)].n, nb = b.plane[at(Limb::LeftArm)].n;
+        EXPECT_GT(glm::dot(nb, b.normal), 0.0) << "frame " << i;
+        const double da = sphereDistance(na, a.normal), db = sphereDistance(nb, b.normal);
+        maxDiff = std::max(maxDiff, std::abs(da - db));
+        for (const Joint j : {Joint::LeftElbow, Joint::LeftHand}) {
+            EXPECT_NEAR(glm::length(a.joints[at(j)] - b.joints[at(j)]), 0, 1e-6)
+                << "frame " << i << ": the same drawing for the same view";
+        }
+    }
+    EXPECT_LT(maxDiff, 1e-9);
+}
+
 // R13, group part: far to near by depth along v_c, ties in the fixed order.
 TEST(Retarget, GroupOrderFollowsDepth) {
     Fixture fx;

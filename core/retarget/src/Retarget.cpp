@@ -79,6 +79,24 @@ dvec3 frontalNormal(const P& p) {
     return dvec3(0.0);
 }
 
+// The minimal rotation taking unit `from` to unit `to` (Rodrigues); opposite vectors turn half
+// way round the vertical, which is right for character-plane normals (they are horizontal).
+struct Rotation {
+    dvec3 axis{kUp};
+    double cos = 1, sin = 0;
+    dvec3 operator()(const dvec3& v) const {
+        return v * cos + glm::cross(axis, v) * sin + axis * (glm::dot(axis, v) * (1.0 - cos));
+    }
+};
+Rotation carryRotation(const dvec3& from, const dvec3& to) {
+    const dvec3 axis = glm::cross(from, to);
+    const double sin = glm::length(axis), cos = glm::dot(from, to);
+    if (sin < 1e-12) {
+        return {kUp, cos >= 0 ? 1.0 : -1.0, 0.0};
+    }
+    return {axis / sin, cos, sin};
+}
+
 }  // namespace
 
 Result<ClipBinding> bindClip(const motion::Clip& clip) {
@@ -142,6 +160,7 @@ void Retargeter::reset(const dvec3& start) {
     view_ = Dir::Left;
     back_ = false;
     n_.fill(dvec3(0, 0, 1));
+    vc_ = dvec3(0, 0, 1);
     alphaPrev_.fill(0.0);
     hasAlphaPrev_.fill(false);
     feet_ = {Dir::Left, Dir::Left};
@@ -235,7 +254,13 @@ Status Retargeter::step(const ClipBinding& binding, Pose pose, const dvec3& root
         out.driver[static_cast<std::size_t>(x)] = skeletonLimbFor(static_cast<Limb>(x), back_);
     }
 
-    // Spec 4: one projection plane per skeleton limb, its history kept by skeleton limb.
+    // Spec 4: one projection plane per skeleton limb, its history kept by skeleton limb. The
+    // history is carried with the character plane (ours: the spec's v_p is last frame's n as
+    // it was): a camera moving round the character turns every plane with the view, so the
+    // v_p attractor and the turn limit hold a plane still relative to what is seen, and a fast
+    // camera does not leave the planes behind.
+    const auto carry = carryRotation(vc_, vc);
+    vc_ = vc;
     for (std::size_t y = 0; y < kLimbCount; ++y) {
         const auto& chain = kSkeletonLimbs[y];
         if (options_.singlePlane) {
@@ -247,7 +272,7 @@ Status Retargeter::step(const ClipBinding& binding, Pose pose, const dvec3& root
             in.upper = pose[at(chain[1])] - pose[at(chain[0])];
             in.lower = pose[at(chain[2])] - pose[at(chain[1])];
             in.vc = vc;
-            in.vp = first ? vc : n_[y];
+            in.vp = first ? vc : glm::normalize(carry(n_[y]));
             in.dt = first ? 0.0 : dt;
             out.plane[y] = solvePlane(in, options_.planes);
         }

@@ -141,6 +141,7 @@ private:
     Dir view_ = Dir::Left;
     bool back_ = false;
     std::array<glm::dvec3, kLimbCount> n_{};       // by skeleton limb (spec 4.8)
+    glm::dvec3 vc_{0.0, 0.0, 1.0};                 // the character-plane normal n_ was made for
     std::array<double, kJointCount> alphaPrev_{};  // by skeleton distal joint
     std::array<bool, kJointCount> hasAlphaPrev_{};
     std::array<Dir, 2> feet_{Dir::Left, Dir::Left};  // drawing-left, drawing-right foot
