@@ -42,6 +42,7 @@ void playClip(const char* clipPath, double orbitRate, bool planesLimited) {
     double worstHandle = 0, worstBone = 0, worstTurn = 0;
     int bad = 0, limited = 0;
     std::array<glm::dvec3, kLimbCount> prevNormal{};
+    glm::dvec3 prevVc(0.0);
     const double maxTurn = retarget::PlaneParams{}.turnRate * clip->frameTime;
     for (std::uint32_t i = 0; i < clip->frameCount; ++i) {
         const double t = i * clip->frameTime;
@@ -51,14 +52,21 @@ void playClip(const char* clipPath, double orbitRate, bool planesLimited) {
         ASSERT_TRUE(
             c.update(pose->root + glm::dvec3(3.3 * std::sin(yaw), 0.95, 3.3 * std::cos(yaw))));
         const auto& f = c.frame();
+        // The planes' history turns with the character plane (about the vertical, as the
+        // camera orbits): a limited plane turns by the rate from where it was carried to.
+        const double swing = std::atan2(glm::cross(prevVc, f.normal).y, glm::dot(prevVc, f.normal));
+        const double cs = std::cos(swing), sn = std::sin(swing);
         for (std::size_t y = 0; y < kLimbCount; ++y) {
             if (f.plane[y].limited) {
                 ++limited;
-                const double turn = retarget::sphereDistance(f.plane[y].n, prevNormal[y]);
+                const glm::dvec3& q = prevNormal[y];
+                const glm::dvec3 carried(cs * q.x + sn * q.z, q.y, -sn * q.x + cs * q.z);
+                const double turn = retarget::sphereDistance(f.plane[y].n, carried);
                 worstTurn = std::max(worstTurn, std::abs(turn - maxTurn));
             }
             prevNormal[y] = f.plane[y].n;
         }
+        prevVc = f.normal;
         const rig::Variant& v = c.variant();
         for (std::size_t h = 0; h < v.handleVertices.size(); ++h) {
             worstHandle = std::max(
