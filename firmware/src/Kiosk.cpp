@@ -1049,8 +1049,14 @@ void Kiosk::Impl::turnView() {
     // The camera swings a quarter turn around the character: a new stage camera from the yaw it
     // has now, the same actors, the same stage time.
     const double st = seconds() - stageTime0;
-    const double yawNow = yaw + kOrbitRate * st;
     scene::StageOptions so = stage->options();
+    // Where the camera is now: on the orbit, or still part way through the last swing (a turn
+    // pressed again before it ended must start from there, not from where that swing goes).
+    const double yawTrack = yaw + kOrbitRate * st;
+    const scene::Camera was = so.camera.at(st, glm::dvec3(0.0));
+    const glm::dvec3 off = was.position - was.target;
+    const double yawNow =
+        yawTrack + std::remainder(std::atan2(off.x, off.z) - yawTrack, 2.0 * kPi);
     so.camera.path.clear();
     scene::CameraKey k;
     k.pitch = 0.12;
@@ -1081,7 +1087,10 @@ void Kiosk::Impl::turnView() {
     for (auto& a : actors) {
         stage->add(*a);
     }
-    note("turn");
+    const auto degrees = [](double a) {
+        return std::to_string(std::lround(std::remainder(a, 2.0 * kPi) * 180.0 / kPi));
+    };
+    note("turn: a quarter turn from " + degrees(yawNow) + " degrees");
 }
 
 void Kiosk::Impl::saveCurrent() {

@@ -433,6 +433,27 @@ TEST(KioskSession, ACorrectionAfterTheShowReplacesTheSavedEntry) {
     EXPECT_EQ(s.count("show", "saved to the gallery as entry"), 1u) << "no second entry";
 }
 
+TEST(KioskSession, ATurnPressedDuringASwingStartsFromWhereTheCameraIs) {
+    const fs::path photo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(photo)) << photo;
+    const Session s = runSession("0 camera show " + photo.string() + "\n" + press(500) +
+                                     press(3000, "turn") + press(3300, "turn") + "6000 quit\n",
+                                 freshDir("turn-twice"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    std::vector<int> from;
+    for (std::size_t i = 0; i < s.events.size(); ++i) {
+        const auto& d = s.events[i].detail;
+        if (const auto p = d.find("turn: a quarter turn from "); p != std::string::npos) {
+            from.push_back(std::stoi(d.substr(p + 26)));
+        }
+    }
+    ASSERT_EQ(from.size(), 2u) << s.dump();
+    const int moved = ((from[1] - from[0]) % 360 + 360) % 360;
+    // 0.3 s into a 0.9 s quarter turn: part of the way, not its end (90 and more).
+    EXPECT_GT(moved, 5) << s.dump();
+    EXPECT_LT(moved, 80) << s.dump();
+}
+
 TEST(KioskSession, TheCheckScreenGoesOnByItself) {
     PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char5/image.png");  // six arms
     const Session s =
