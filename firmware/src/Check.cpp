@@ -201,14 +201,22 @@ void Kiosk::Impl::rebuild() {
     check.rebuilding = true;
     annotation::Annotation copy = *current->annotation;
     const std::string nm = current->name;
-    worker->submitUrgent([this, serial, copy = std::move(copy), nm, l = loop.get()]() mutable {
-        auto c = buildCharacter(std::move(copy), nm, 1.0);
-        Result<std::shared_ptr<CharacterAsset>> r =
-            c ? Result<std::shared_ptr<CharacterAsset>>(
-                    std::shared_ptr<CharacterAsset>(std::move(*c)))
-              : Result<std::shared_ptr<CharacterAsset>>(tl::unexpected(c.error()));
-        l->post([this, serial, r = std::move(r)]() mutable { onRebuilt(serial, std::move(r)); });
-    });
+    worker->submitUrgent(
+        [this, serial, copy = std::move(copy), nm, l = loop.get()]() mutable {
+            auto c = buildCharacter(std::move(copy), nm, 1.0);
+            Result<std::shared_ptr<CharacterAsset>> r =
+                c ? Result<std::shared_ptr<CharacterAsset>>(
+                        std::shared_ptr<CharacterAsset>(std::move(*c)))
+                  : Result<std::shared_ptr<CharacterAsset>>(tl::unexpected(c.error()));
+            l->post(
+                [this, serial, r = std::move(r)]() mutable { onRebuilt(serial, std::move(r)); });
+        },
+        [this, serial, l = loop.get()](const std::string& what) {
+            l->post([this, serial, what] {
+                onRebuilt(serial,
+                          tl::unexpected(Error{Errc::Internal, "the rig build threw: " + what}));
+            });
+        });
 }
 
 void Kiosk::Impl::onRebuilt(std::uint64_t serial, Result<std::shared_ptr<CharacterAsset>> r) {

@@ -860,41 +860,50 @@ void Kiosk::Impl::onStill(std::uint64_t serial, Result<drivers::Frame> still) {
     progress->store(0);
     const std::string nm = wallClockName();
     const int drawingPx = opt.board.kiosk.drawingPx;
-    worker->submitUrgent([this, serial, photo, nm, drawingPx, l = loop.get(), prog = progress] {
-        const auto t0w = std::chrono::steady_clock::now();
-        auto u = annotation::understand(photo, understandOptions(drawingPx));
-        const double uMs =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0w)
-                .count();
-        prog->store(1);
-        if (!u) {
-            l->post([this, serial, e = u.error(), uMs] {
-                onUnderstood(serial, tl::unexpected(e),
-                             "annotate " + std::to_string(std::lround(uMs)) + " ms");
+    worker->submitUrgent(
+        [this, serial, photo, nm, drawingPx, l = loop.get(), prog = progress] {
+            const auto t0w = std::chrono::steady_clock::now();
+            auto u = annotation::understand(photo, understandOptions(drawingPx));
+            const double uMs =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0w)
+                    .count();
+            prog->store(1);
+            if (!u) {
+                l->post([this, serial, e = u.error(), uMs] {
+                    onUnderstood(serial, tl::unexpected(e),
+                                 "annotate " + std::to_string(std::lround(uMs)) + " ms");
+                });
+                return;
+            }
+            std::string warn;
+            for (const auto& w : u->warnings) {
+                warn += "; warning: " + w;
+            }
+            const double confidence = u->confidence;
+            auto c = buildCharacter(std::move(u->annotation), nm, confidence);
+            prog->store(2);
+            const double total =
+                std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0w)
+                    .count();
+            std::string detail = "annotate " + std::to_string(std::lround(uMs)) + " ms, rig " +
+                                 std::to_string(std::lround(total - uMs)) + " ms, confidence " +
+                                 std::to_string(confidence).substr(0, 4) + warn;
+            Result<std::shared_ptr<CharacterAsset>> r =
+                c ? Result<std::shared_ptr<CharacterAsset>>(
+                        std::shared_ptr<CharacterAsset>(std::move(*c)))
+                  : Result<std::shared_ptr<CharacterAsset>>(tl::unexpected(c.error()));
+            l->post([this, serial, r = std::move(r), detail]() mutable {
+                onUnderstood(serial, std::move(r), detail);
             });
-            return;
-        }
-        std::string warn;
-        for (const auto& w : u->warnings) {
-            warn += "; warning: " + w;
-        }
-        const double confidence = u->confidence;
-        auto c = buildCharacter(std::move(u->annotation), nm, confidence);
-        prog->store(2);
-        const double total =
-            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0w)
-                .count();
-        std::string detail = "annotate " + std::to_string(std::lround(uMs)) + " ms, rig " +
-                             std::to_string(std::lround(total - uMs)) + " ms, confidence " +
-                             std::to_string(confidence).substr(0, 4) + warn;
-        Result<std::shared_ptr<CharacterAsset>> r =
-            c ? Result<std::shared_ptr<CharacterAsset>>(
-                    std::shared_ptr<CharacterAsset>(std::move(*c)))
-              : Result<std::shared_ptr<CharacterAsset>>(tl::unexpected(c.error()));
-        l->post([this, serial, r = std::move(r), detail]() mutable {
-            onUnderstood(serial, std::move(r), detail);
+        },
+        [this, serial, l = loop.get()](const std::string& what) {
+            // Whatever threw (OpenCV, memory), the child gets the friendly refusal, not a wait.
+            l->post([this, serial, what] {
+                onUnderstood(serial,
+                             tl::unexpected(Error{Errc::Internal, "understanding failed: " + what}),
+                             "the worker's job threw");
+            });
         });
-    });
 }
 
 void Kiosk::Impl::onUnderstood(std::uint64_t serial, Result<std::shared_ptr<CharacterAsset>> r,
@@ -1055,8 +1064,7 @@ void Kiosk::Impl::turnView() {
     const double yawTrack = yaw + kOrbitRate * st;
     const scene::Camera was = so.camera.at(st, glm::dvec3(0.0));
     const glm::dvec3 off = was.position - was.target;
-    const double yawNow =
-        yawTrack + std::remainder(std::atan2(off.x, off.z) - yawTrack, 2.0 * kPi);
+    const double yawNow = yawTrack + std::remainder(std::atan2(off.x, off.z) - yawTrack, 2.0 * kPi);
     so.camera.path.clear();
     scene::CameraKey k;
     k.pitch = 0.12;
@@ -1103,38 +1111,46 @@ void Kiosk::Impl::saveCurrent() {
     std::shared_ptr<CharacterAsset> c = current;
     const drivers::EntryId existing = c->galleryId;
     drivers::Gallery* g = dev.gallery.get();
-    worker->submit([this, c, existing, g, l = loop.get()] {
-        auto entry = encodeCharacter(*c, unixMs());
-        Result<drivers::EntryId> id = tl::unexpected(Error{Errc::Internal, "not saved"});
-        if (!entry) {
-            id = tl::unexpected(entry.error());
-        } else if (existing != 0) {
-            const Status st = g->replace(existing, *entry);
-            id = st ? Result<drivers::EntryId>(existing)
-                    : Result<drivers::EntryId>(tl::unexpected(st.error()));
-        } else {
-            id = g->save(*entry);
+    // On the loop's thread: the outcome, for the log and the friendly icon.
+    auto report = [this, c, existing](const Result<drivers::EntryId>& id, std::size_t total) {
+        if (id) {
+            c->galleryId = *id;
+            c->corrected = false;
+            note(std::string(existing ? "correction saved to the gallery entry "
+                                      : "saved to the gallery as entry ") +
+                 std::to_string(*id) + " (" + std::to_string(total) + " entries)");
+            return;
         }
-        const std::size_t total = g->size();
-        l->post([this, c, existing, id, total] {
-            if (id) {
-                c->galleryId = *id;
-                c->corrected = false;
-                note(std::string(existing ? "correction saved to the gallery entry "
-                                          : "saved to the gallery as entry ") +
-                     std::to_string(*id) + " (" + std::to_string(total) + " entries)");
-                return;
+        saveError = id.error().message;
+        const bool full = saveError.find("space") != std::string::npos ||
+                          saveError.find("ENOSPC") != std::string::npos ||
+                          saveError.find("full") != std::string::npos;
+        saveFailedFull = full;
+        log::error("gallery", "save failed: " + saveError);
+        note(std::string("error shown: ") + (full ? "disk_full" : "internal") +
+             ": the gallery could not save: " + saveError);
+    };
+    worker->submit(
+        [c, existing, g, report, l = loop.get()] {
+            auto entry = encodeCharacter(*c, unixMs());
+            Result<drivers::EntryId> id = tl::unexpected(Error{Errc::Internal, "not saved"});
+            if (!entry) {
+                id = tl::unexpected(entry.error());
+            } else if (existing != 0) {
+                const Status st = g->replace(existing, *entry);
+                id = st ? Result<drivers::EntryId>(existing)
+                        : Result<drivers::EntryId>(tl::unexpected(st.error()));
+            } else {
+                id = g->save(*entry);
             }
-            saveError = id.error().message;
-            const bool full = saveError.find("space") != std::string::npos ||
-                              saveError.find("ENOSPC") != std::string::npos ||
-                              saveError.find("full") != std::string::npos;
-            saveFailedFull = full;
-            log::error("gallery", "save failed: " + saveError);
-            note(std::string("error shown: ") + (full ? "disk_full" : "internal") +
-                 ": the gallery could not save: " + saveError);
+            const std::size_t total = g->size();
+            l->post([report, id, total] { report(id, total); });
+        },
+        [report, l = loop.get()](const std::string& what) {
+            l->post([report, what] {
+                report(tl::unexpected(Error{Errc::Internal, "saving threw: " + what}), 0);
+            });
         });
-    });
 }
 
 void Kiosk::Impl::endShow() {
@@ -1396,13 +1412,17 @@ void Kiosk::Impl::onPreview(const drivers::Frame& f) {
     f.bgr.copyTo(analysisInput);
     analyzing = true;
     const std::uint64_t seq = f.sequence;
-    analyzer->submit([this, seq, l = loop.get()] {
-        PageView v = analyse(analysisInput, seq);
-        l->post([this, v] {
-            analyzing = false;
-            onPageView(v);
+    analyzer->submit(
+        [this, seq, l = loop.get()] {
+            PageView v = analyse(analysisInput, seq);
+            l->post([this, v] {
+                analyzing = false;
+                onPageView(v);
+            });
+        },
+        [this, l = loop.get()](const std::string&) {
+            l->post([this] { analyzing = false; });  // the next preview frame tries again
         });
-    });
 }
 
 void Kiosk::Impl::onPageView(const PageView& v) {

@@ -23,19 +23,19 @@ Worker::~Worker() {
     thread_.join();
 }
 
-void Worker::submit(Job job) {
+void Worker::submit(Job job, Failed failed) {
     {
         const std::lock_guard lock(mutex_);
-        queue_.push_back(std::move(job));
+        queue_.push_back({std::move(job), std::move(failed)});
         ++pending_;
     }
     wake_.notify_one();
 }
 
-void Worker::submitUrgent(Job job) {
+void Worker::submitUrgent(Job job, Failed failed) {
     {
         const std::lock_guard lock(mutex_);
-        queue_.push_front(std::move(job));
+        queue_.push_front({std::move(job), std::move(failed)});
         ++pending_;
     }
     wake_.notify_one();
@@ -48,26 +48,37 @@ void Worker::drain() {
 
 void Worker::run() {
     while (true) {
-        Job job;
+        Entry e;
         {
             std::unique_lock lock(mutex_);
             wake_.wait(lock, [this] { return stop_ || !queue_.empty(); });
             if (stop_) {
                 return;
             }
-            job = std::move(queue_.front());
+            e = std::move(queue_.front());
             queue_.pop_front();
         }
+        std::string what;
         try {
-            job();
-        } catch (const std::exception& e) {
-            ++failures_;
-            log::error(name_, std::string("job failed: ") + e.what());
+            e.job();
+        } catch (const std::exception& ex) {
+            what = ex.what();
+            what = what.empty() ? "an exception" : what;
         } catch (...) {
-            ++failures_;
-            log::error(name_, "job failed with an unknown exception");
+            what = "an unknown exception";
         }
-        job = nullptr;  // its captures go before the job counts as done
+        if (!what.empty()) {
+            ++failures_;
+            log::error(name_, "job failed: " + what);
+            if (e.failed) {
+                try {
+                    e.failed(what);
+                } catch (...) {
+                    log::error(name_, "a job's failure handler threw too");
+                }
+            }
+        }
+        e = {};  // its captures go before the job counts as done
         {
             const std::lock_guard lock(mutex_);
             --pending_;

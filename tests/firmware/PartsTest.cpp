@@ -235,6 +235,33 @@ TEST(Worker, RunsJobsInOrderUrgentFirstAndSurvivesThrows) {
     EXPECT_EQ(w.failures(), 1u);
 }
 
+TEST(Worker, AJobThatThrowsTellsItsWaiter) {
+    Worker w("test");
+    std::string heard;
+    int handled = 0;
+    w.submit([] { throw std::runtime_error("out of memory in understand"); },
+             [&](const std::string& what) {
+                 heard = what;
+                 ++handled;
+             });
+    w.submitUrgent([] { throw 42; },
+                   [&](const std::string& what) {
+                       EXPECT_EQ(what, "an unknown exception");
+                       ++handled;
+                   });
+    w.submit([] {}, [&](const std::string&) { ADD_FAILURE() << "a job that ends is no failure"; });
+    w.submit([] { throw std::logic_error("x"); },
+             [](const std::string&) { throw std::runtime_error("the handler too"); });
+    w.drain();
+    EXPECT_EQ(heard, "out of memory in understand");
+    EXPECT_EQ(handled, 2);
+    EXPECT_EQ(w.failures(), 3u);
+    bool ran = false;
+    w.submit([&] { ran = true; });
+    w.drain();
+    EXPECT_TRUE(ran) << "the worker carries on";
+}
+
 // --- pictures and painter ------------------------------------------------------------------------
 
 TEST(Pictures, EveryIconAndProblemIsDrawn) {
