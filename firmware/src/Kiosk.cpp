@@ -821,9 +821,13 @@ void Kiosk::Impl::capture(const std::string& why) {
     if (havePreview) {
         preview.pixels.copyTo(frozen.pixels);
         frozen.bind();
-        currentThumb.copyTo(capturedThumb);
-        changedSinceCapture = false;
     }
+    // What "the same sheet" looks like is taken from the first preview frame after the photo
+    // (the latest one may be older than the sheet: a child pressing as it lands).
+    changedSinceCapture = false;
+    capturedThumb.release();
+    captureSequence = previewSequence;
+    pageAfterCapture.reset();
     const std::uint64_t serial = captureSerial;
     auto st = dev.camera->captureStill(
         [this, serial](Result<drivers::Frame> f) { onStill(serial, std::move(f)); });
@@ -1395,7 +1399,11 @@ void Kiosk::Impl::onPreview(const drivers::Frame& f) {
     }
     preview.dirty = true;
     havePreview = true;
+    previewSequence = f.sequence;
     thumb(f.bgr, thumbScratch, currentThumb);
+    if (capturedThumb.empty() && captureSerial > 0 && f.sequence > captureSequence) {
+        currentThumb.copyTo(capturedThumb);
+    }
     if (!changedSinceCapture && !capturedThumb.empty() &&
         capturedThumb.size() == currentThumb.size()) {
         cv::absdiff(capturedThumb, currentThumb, thumbDiff);
@@ -1437,8 +1445,22 @@ void Kiosk::Impl::onPageView(const PageView& v) {
         steadySince = now();
         steadyCorners = v.corners;
     }
-    if (had != v.page || moved > 0.1f * diag) {
-        changedSinceCapture = true;  // the sheet went, came or moved: someone is at the table
+    // The sheet went, came or moved since the photo: someone is at the table. Compared with the
+    // first view of a frame taken after the photo, not with the view before it (a photo taken
+    // before the analysis had seen the sheet would make the same sheet look new).
+    if (v.sequence > captureSequence) {
+        if (!pageAfterCapture) {
+            pageAfterCapture = v;
+        } else {
+            float since = 0;
+            for (std::size_t i = 0; i < 4; ++i) {
+                since = std::max(since, static_cast<float>(
+                                            cv::norm(v.corners[i] - pageAfterCapture->corners[i])));
+            }
+            if (v.page != pageAfterCapture->page || (v.page && since > 0.1f * diag)) {
+                changedSinceCapture = true;
+            }
+        }
     }
     if (state == State::Scan && opt.board.kiosk.autoCapture && v.page && v.ink && !v.cutOff &&
         now() - steadySince >= milliseconds(opt.board.kiosk.steadyMs) &&

@@ -235,6 +235,9 @@ struct Kiosk::Impl {
     cv::Mat1b currentThumb;   // the same of the latest preview
     cv::Mat thumbScratch, thumbDiff;
     bool changedSinceCapture = true;  // the camera saw something else since then
+    std::uint64_t previewSequence = 0;  // of the latest preview frame
+    std::uint64_t captureSequence = 0;  // the latest preview frame when the photo was taken
+    std::optional<PageView> pageAfterCapture;  // the first view of a frame after the photo
     OwnedTexture frozen;              // the frame shown while understanding
     std::uint64_t captureSerial = 0;
     Instant captureAt{};
