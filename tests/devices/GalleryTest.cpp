@@ -218,6 +218,31 @@ TEST(Gallery, CorruptionFoundOnLoadIsQuarantined) {
     EXPECT_TRUE(fs.exists("/gallery/quarantine/entry-0000000001.ppg"));
 }
 
+TEST(Gallery, LoadingEveryEntryWhileSomeTurnOutBrokenVisitsEachOnce) {
+    // The kiosk's start: load every listed entry; two of four were damaged after open, so
+    // load() drops them from the list while the caller walks it.
+    MemoryFileSystem fs;
+    auto g = Gallery::open(fs, memoryConfig());
+    ASSERT_TRUE(g);
+    for (int i = 1; i <= 4; ++i) {
+        ASSERT_TRUE((*g)->save(makeEntry("n" + std::to_string(i), i)));
+    }
+    for (const char* f : {"/gallery/entry-0000000004.ppg", "/gallery/entry-0000000003.ppg"}) {
+        auto bytes = *fs.contents(f);
+        bytes[40] ^= 1;
+        fs.setContents(f, bytes);
+    }
+    std::vector<EntryId> good, bad;
+    for (const auto& item : (*g)->items()) {
+        (((*g)->load(item.id)) ? good : bad).push_back(item.id);
+    }
+    EXPECT_EQ(bad, (std::vector<EntryId>{4, 3}));
+    EXPECT_EQ(good, (std::vector<EntryId>{2, 1}));
+    EXPECT_EQ((*g)->size(), 2u);
+    EXPECT_EQ((*g)->items().size(), 2u);
+    EXPECT_EQ((*g)->problems().size(), 2u);
+}
+
 TEST(Gallery, QuarantineKeepsOnlyTheNewestFiles) {
     MemoryFileSystem fs;
     auto config = memoryConfig();

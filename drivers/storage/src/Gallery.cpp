@@ -115,6 +115,7 @@ Result<std::unique_ptr<Gallery>> Gallery::open(FileSystem& fs, GalleryConfig con
     if (auto s = g->scan(); !s) {
         return tl::unexpected(s.error());
     }
+    g->counted();
     return g;
 }
 
@@ -186,7 +187,22 @@ Status Gallery::scan() {
     return {};
 }
 
+std::vector<GalleryItem> Gallery::items() const {
+    const std::lock_guard lock(mutex_);
+    return items_;
+}
+
+std::vector<GalleryProblem> Gallery::problems() const {
+    const std::lock_guard lock(mutex_);
+    return problems_;
+}
+
 std::uint64_t Gallery::totalBytes() const {
+    const std::lock_guard lock(mutex_);
+    return bytes();
+}
+
+std::uint64_t Gallery::bytes() const {
     std::uint64_t total = 0;
     for (const auto& item : items_) {
         total += item.fileBytes;
@@ -241,6 +257,8 @@ Status Gallery::writeEntry(EntryId id, const std::vector<std::uint8_t>& bytes, c
 }
 
 Result<EntryId> Gallery::save(const GalleryEntry& entry) {
+    const std::lock_guard lock(mutex_);
+    const Recount recount{this};
     if (auto s = validate(entry); !s) {
         return tl::unexpected(s.error());
     }
@@ -256,6 +274,8 @@ Result<EntryId> Gallery::save(const GalleryEntry& entry) {
 }
 
 Status Gallery::replace(EntryId id, const GalleryEntry& entry) {
+    const std::lock_guard lock(mutex_);
+    const Recount recount{this};
     const auto it = std::find_if(items_.begin(), items_.end(),
                                  [id](const GalleryItem& i) { return i.id == id; });
     if (it == items_.end()) {
@@ -273,6 +293,8 @@ Status Gallery::replace(EntryId id, const GalleryEntry& entry) {
 }
 
 Status Gallery::remove(EntryId id) {
+    const std::lock_guard lock(mutex_);
+    const Recount recount{this};
     const auto it = std::find_if(items_.begin(), items_.end(),
                                  [id](const GalleryItem& i) { return i.id == id; });
     if (it == items_.end()) {
@@ -287,6 +309,8 @@ Status Gallery::remove(EntryId id) {
 }
 
 Result<GalleryEntry> Gallery::load(EntryId id) {
+    const std::lock_guard lock(mutex_);
+    const Recount recount{this};
     const auto it = std::find_if(items_.begin(), items_.end(),
                                  [id](const GalleryItem& i) { return i.id == id; });
     if (it == items_.end()) {
@@ -365,7 +389,7 @@ void Gallery::quarantine(const std::string& file, const std::string& reason) {
 void Gallery::enforceBounds(EntryId keep) {
     bool removed = false;
     while (items_.size() > 1 &&
-           (items_.size() > config_.maxEntries || totalBytes() > config_.maxTotalBytes)) {
+           (items_.size() > config_.maxEntries || bytes() > config_.maxTotalBytes)) {
         const GalleryItem oldest = items_.back();
         if (oldest.id == keep) {
             break;

@@ -12,9 +12,11 @@
 // <root>/quarantine/ and reported in problems(), never shown. A full disk (ENOSPC) fails the
 // save and leaves every saved entry as it was.
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -60,9 +62,11 @@ public:
     // temporary files, checks every entry (quarantining bad ones) and enforces the bounds.
     static Result<std::unique_ptr<Gallery>> open(FileSystem& fs, GalleryConfig config);
 
-    // Newest first.
-    const std::vector<GalleryItem>& items() const { return items_; }
-    std::size_t size() const { return items_.size(); }
+    // One gallery may be used from two threads (the kiosk's worker saves and loads while its
+    // loop asks how many entries there are): every member locks, and size() never waits.
+    // Newest first (a copy: a load() may drop a broken entry meanwhile).
+    std::vector<GalleryItem> items() const;
+    std::size_t size() const { return count_.load(); }
     std::uint64_t totalBytes() const;
 
     // Saves a new entry (the newest), then removes the oldest beyond the bounds. On failure no
@@ -76,7 +80,7 @@ public:
     Result<GalleryEntry> load(EntryId id);
 
     // Entries found broken since open() (quarantined), with reasons.
-    const std::vector<GalleryProblem>& problems() const { return problems_; }
+    std::vector<GalleryProblem> problems() const;
 
     // The container layout, for tools and tests.
     static std::vector<std::uint8_t> encode(const GalleryEntry& entry);
@@ -91,6 +95,12 @@ private:
     void quarantine(const std::string& file, const std::string& reason);
     void enforceBounds(EntryId keep);
     std::string path(const std::string& name) const { return joinPath(config_.root, name); }
+    std::uint64_t bytes() const;  // with the lock held
+    void counted() { count_ = items_.size(); }
+    struct Recount {  // keeps size() right on every way out of a member that changes items_
+        Gallery* g;
+        ~Recount() { g->counted(); }
+    };
 
     FileSystem* fs_;
     GalleryConfig config_;
@@ -98,6 +108,8 @@ private:
     std::vector<GalleryProblem> problems_;
     EntryId nextId_ = 1;
     std::uint64_t tempSerial_ = 0;
+    mutable std::mutex mutex_;
+    std::atomic<std::size_t> count_{0};
 };
 
 // The kiosk's gallery: on the POSIX file system at config.root, or, when that is unusable, in
