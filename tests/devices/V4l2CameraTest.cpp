@@ -317,7 +317,11 @@ TEST_F(V4l2Camera_Fake, UnpluggedAndPluggedBackUnderAnotherNode) {
     ASSERT_TRUE(cam.startPreview());
     ASSERT_TRUE(frame());
     std::optional<Result<Frame>> still;
-    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) { still = std::move(r); }));
+    std::size_t eventsWhenAnswered = 0;
+    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) {
+        still = std::move(r);
+        eventsWhenAnswered = events_.size();
+    }));
     device_->unplug();
     ASSERT_TRUE(runFakeTime(loop_, clock_, 10ms));  // POLLHUP, DQBUF gives ENODEV
     EXPECT_FALSE(cam.connected());
@@ -326,6 +330,9 @@ TEST_F(V4l2Camera_Fake, UnpluggedAndPluggedBackUnderAnotherNode) {
     ASSERT_TRUE(still);  // the pending still is answered, with the reason
     ASSERT_FALSE(*still);
     EXPECT_EQ(still->error().code, Errc::DeviceError);
+    EXPECT_EQ(eventsWhenAnswered, 1u)
+        << "the disconnection is reported before the still is answered (the kiosk then shows "
+           "the unplugged-camera picture, not an internal error)";
     EXPECT_EQ(device_->openFds(), 0);
     EXPECT_EQ(device_->mappedBuffers(), 0);
     EXPECT_FALSE(cam.startPreview());  // refused, but remembered

@@ -514,11 +514,7 @@ void V4l2Camera::closeDevice() {
 void V4l2Camera::lost(const std::string& why) {
     closeDevice();
     stillTimer_.stop();
-    if (pendingStill_) {
-        auto done = std::move(pendingStill_);
-        pendingStill_ = nullptr;
-        done(fail(Errc::DeviceError, "the camera went away (" + why + ")"));
-    }
+    // Reported first, as the other cameras do: whoever waits for the still then knows why.
     report(DeviceEventKind::Disconnected,
            "camera '" + card_ + "' at " + path_ + " lost (" + why +
                "); the kiosk keeps running and looks for it every " +
@@ -526,6 +522,11 @@ void V4l2Camera::lost(const std::string& why) {
                " ms",
            loop_.now());
     reconnectTimer_.start(config_.reconnectInterval);
+    if (pendingStill_) {
+        auto done = std::move(pendingStill_);
+        pendingStill_ = nullptr;
+        done(fail(Errc::DeviceError, "the camera went away (" + why + ")"));
+    }
 }
 
 void V4l2Camera::tryReconnect() {
