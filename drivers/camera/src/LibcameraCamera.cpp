@@ -257,15 +257,19 @@ void LibcameraCamera::Impl::stop() {
 }
 
 void LibcameraCamera::Impl::queue(libcamera::Request* r) {
+    bool attached = false;
     if (pendingStill && !stillOnRequest) {
         const auto& buffers = allocator->buffers(still);
         if (r->addBuffer(still, buffers[nextStillBuffer % buffers.size()].get()) == 0) {
-            stillOnRequest = true;
+            stillOnRequest = attached = true;
             ++nextStillBuffer;
         }
     }
     if (camera->queueRequest(r) < 0) {
         log::warning(kComponent, "camera " + id + ": a request was refused");
+        if (attached) {
+            stillOnRequest = false;  // the next request carries the still buffer instead
+        }
     }
 }
 
@@ -300,8 +304,11 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         return;
     }
     const Instant now = loop.now();
-    if (libcamera::FrameBuffer* b = r->findBuffer(still); b && pendingStill) {
-        stillOnRequest = false;
+    libcamera::FrameBuffer* stillBuffer = r->findBuffer(still);
+    if (stillBuffer != nullptr) {
+        stillOnRequest = false;  // back, whether or not anyone still waits for it (a timeout)
+    }
+    if (libcamera::FrameBuffer* b = stillBuffer; b && pendingStill) {
         Frame f;
         f.time = plausibleTimestamp(
             fromNanoseconds(static_cast<std::int64_t>(b->metadata().timestamp)), now);
