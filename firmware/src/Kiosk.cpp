@@ -466,6 +466,7 @@ void Kiosk::Impl::start() {
     (void)dev.camera->startPreview();
 
     loadAssets();
+    loadTouchCorrection();
     loadGallery();
     warmUnderstanding();
 

@@ -6,12 +6,14 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <sstream>
 
 #include <opencv2/imgproc.hpp>
 
 #include <puppet/base/Log.hpp>
+#include <puppet/drivers/FileSystem.hpp>
 
 #include "KioskImpl.hpp"
 
@@ -27,6 +29,20 @@ constexpr std::array<std::array<double, 2>, 4> kTargets{
 std::filesystem::path correctionFile(const BoardConfig& b) {
     const std::filesystem::path g(b.storage.gallery);
     return (g.has_parent_path() ? g.parent_path() : g) / "touch-correction.txt";
+}
+
+// A staff correction of the touchscreen: screen px to screen px, x' = m0 x + m1 y + m2,
+// y' = m3 x + m4 y + m5. Plausible: finite, neither folding nor squashing the screen (its area
+// scale within 1/4..4) and shifting it by less than the screen's size.
+bool plausibleCorrection(const std::array<double, 6>& m, double w, double h) {
+    for (double v : m) {
+        if (!std::isfinite(v)) {
+            return false;
+        }
+    }
+    const double det = m[0] * m[4] - m[1] * m[3];
+    return det > 0.25 && det < 4.0 && std::abs(m[2]) < std::max(w, h) &&
+           std::abs(m[5]) < std::max(w, h);
 }
 
 }  // namespace
@@ -46,21 +62,47 @@ std::vector<Rect> Kiosk::Impl::staffTiles() const {
 }
 
 void Kiosk::Impl::loadTouchCorrection() {
-    std::ifstream in(correctionFile(opt.board));
+    const std::filesystem::path file = correctionFile(opt.board);
+    std::ifstream in(file);
+    if (!in) {
+        return;  // never calibrated
+    }
     std::array<double, 6> m{};
     for (double& v : m) {
         if (!(in >> v)) {
+            log::warning("touch", file.string() + ": not six numbers; the calibration is ignored");
             return;
         }
     }
+    if (!plausibleCorrection(m, dev.display->width(), dev.display->height())) {
+        log::warning("touch", file.string() + ": an implausible calibration is ignored");
+        return;
+    }
     touchCorrection = m;
-    log::info("touch", "staff calibration loaded");
+    log::info("touch", "staff calibration loaded from " + file.string());
 }
 
 void Kiosk::Impl::saveTouchCorrection() {
-    std::ofstream out(correctionFile(opt.board));
+    const std::filesystem::path file = correctionFile(opt.board);
+    std::ostringstream text;
+    text.precision(17);
     for (double v : touchCorrection) {
-        out << v << "\n";
+        text << v << "\n";
+    }
+    const std::string t = text.str();
+    std::unique_ptr<drivers::FileSystem> posix;
+    drivers::FileSystem* fs = dev.galleryFs.get();
+    if (fs == nullptr) {
+        posix = drivers::makePosixFileSystem();
+        fs = posix.get();
+    }
+    const auto r = drivers::writeFileAtomically(
+        *fs, file.parent_path().string(), file.filename().string(), ".tmp-touch-correction",
+        std::span(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()));
+    if (!r) {
+        log::error("touch", "cannot save the calibration to " + file.string() + ": " +
+                                std::strerror(r.error()));
+        note("the touch calibration is used until a restart; it could not be saved");
     }
 }
 
@@ -233,12 +275,19 @@ void Kiosk::Impl::staffGesture(const drivers::Gesture& g) {
                 B(2 * i + 1) = p[3];
             }
             cv::Mat1d x;
-            if (cv::solve(A, B, x, cv::DECOMP_SVD)) {
-                for (int i = 0; i < 6; ++i) {
-                    touchCorrection[static_cast<std::size_t>(i)] = x(i);
-                }
+            std::array<double, 6> m{};
+            const bool solved = cv::solve(A, B, x, cv::DECOMP_SVD);
+            for (int i = 0; solved && i < 6; ++i) {
+                m[static_cast<std::size_t>(i)] = x(i);
+            }
+            if (solved && plausibleCorrection(m, w, h)) {
+                touchCorrection = m;
                 saveTouchCorrection();
                 note("staff calibrated the touchscreen");
+            } else {
+                // Four taps in one place (or a panel that is not answering) would send every
+                // touch to one point, and no later calibration could be tapped.
+                note("touch calibration refused: the four taps do not fit the targets");
             }
             staff.calibrating = false;
             renderStaffText();

@@ -516,6 +516,43 @@ TEST(KioskSession, TheHiddenStaffScreen) {
     EXPECT_NE(s.find("staff", "next and turn held"), nullptr) << s.dump();
 }
 
+TEST(KioskSession, TheTouchCalibrationIsKeptAcrossARestartAndNonsenseIsRefused) {
+    const auto out = freshDir("calibration");
+    // Staff screen, the calibration tile, then the four targets (800x480: 10%/12% in from the
+    // corners) tapped 12 px right of where they are.
+    const std::string staff = "500 touch hold 20 20 3500\n5000 touch tap 635 99\n";
+    const Session a = runSession(staff +
+                                     "5600 touch tap 92 58\n6000 touch tap 732 58\n"
+                                     "6400 touch tap 732 422\n6800 touch tap 92 422\n"
+                                     "8000 quit\n",
+                                 out, framesOff());
+    ASSERT_EQ(a.exitCode, 0) << a.dump();
+    ASSERT_NE(a.find("staff", "staff calibrated the touchscreen"), nullptr) << a.dump();
+    std::ifstream in(out / "touch-correction.txt");
+    std::array<double, 6> m{};
+    for (double& v : m) {
+        ASSERT_TRUE(in >> v);
+    }
+    // (The targets sit at fractions of the screen and touches arrive in whole device units.)
+    EXPECT_NEAR(m[0], 1, 0.01);
+    EXPECT_NEAR(m[2], -12, 1.0) << "the taps were 12 px to the right";
+    EXPECT_NEAR(m[4], 1, 0.01);
+    EXPECT_NEAR(m[5], 0, 1.0);
+    // The next start uses it; four taps in one place are refused and change nothing.
+    const Session b = runSession(staff +
+                                     "5600 touch tap 400 240\n6000 touch tap 400 240\n"
+                                     "6400 touch tap 400 240\n6800 touch tap 400 240\n"
+                                     "8000 quit\n",
+                                 out, framesOff());
+    ASSERT_EQ(b.exitCode, 0) << b.dump();
+    EXPECT_NE(b.log.find("staff calibration loaded"), std::string::npos) << b.log;
+    EXPECT_NE(b.find("staff", "touch calibration refused"), nullptr) << b.dump();
+    std::ifstream again(out / "touch-correction.txt");
+    double first = 0;
+    ASSERT_TRUE(again >> first);
+    EXPECT_NEAR(first, m[0], 1e-9);
+}
+
 TEST(KioskSession, SigtermStopsCleanly) {
     const auto out = freshDir("sigterm");
     {
