@@ -923,9 +923,9 @@ void Kiosk::Impl::onUnderstood(std::uint64_t serial, Result<std::shared_ptr<Char
         showProblem(classify(r.error()), r.error().message + " (" + detail + ")", State::Scan);
         return;
     }
-    if (current) {
-        retire(std::move(current));
-    }
+    // The previous child's character (a new sheet came during its show) joins the attract
+    // loop, as it does when a show ends.
+    keepForAttract(std::move(current));
     current = std::move(*r);
     const std::string& mode = opt.board.kiosk.checkScreen;
     const bool sure = current->confidence >= opt.board.kiosk.confidence;
@@ -1022,6 +1022,12 @@ void Kiosk::Impl::setAttractStage() {
     if (cast.empty() && demo) {
         cast.push_back(demo.get());
     }
+    std::string names;
+    for (const CharacterAsset* c : cast) {
+        names += (names.empty() ? "" : ", ") + c->name;
+    }
+    log::info("kiosk",
+              "attract stage: " + std::to_string(cast.size()) + " characters (" + names + ")");
     buildStage(cast, false);
 }
 
@@ -1158,16 +1164,22 @@ void Kiosk::Impl::saveCurrent() {
         });
 }
 
-void Kiosk::Impl::endShow() {
-    if (current) {
-        // Newest first.
-        galleryChars.push_back(std::move(current));
-        std::rotate(galleryChars.rbegin(), galleryChars.rbegin() + 1, galleryChars.rend());
-        while (galleryChars.size() > opt.board.kiosk.attractCharacters) {
-            retire(galleryChars.back());
-            galleryChars.pop_back();
-        }
+void Kiosk::Impl::keepForAttract(std::shared_ptr<CharacterAsset> c) {
+    if (!c || !c->model) {
+        return;
     }
+    // Newest first.
+    galleryChars.push_back(std::move(c));
+    std::rotate(galleryChars.rbegin(), galleryChars.rbegin() + 1, galleryChars.rend());
+    while (galleryChars.size() > opt.board.kiosk.attractCharacters) {
+        retire(galleryChars.back());
+        galleryChars.pop_back();
+    }
+}
+
+void Kiosk::Impl::endShow() {
+    keepForAttract(std::move(current));
+    current.reset();
     if (saveFailedFull) {
         saveFailedFull = false;
         clearStage();

@@ -131,6 +131,7 @@ struct Kiosk::Impl {
     void nextClip();
     void turnView();
     void saveCurrent();
+    void keepForAttract(std::shared_ptr<CharacterAsset> c);  // newest first, bounded
     void endShow();
     void setAttractStage();
     void buildStage(std::vector<CharacterAsset*> cast, bool show);

@@ -474,6 +474,23 @@ TEST(KioskSession, TheSameSheetIsNotNewWhenThePhotoWasTakenBeforeThePreviewSawIt
     EXPECT_NE(s.find("show", "first frame"), nullptr) << s.dump();
 }
 
+TEST(KioskSession, ACharacterWhoseShowANewSheetCutShortStillJoinsTheAttractLoop) {
+    // Two children in a row: the second sheet goes down and play is pressed during the first
+    // show. When the second show ends, the attract loop has both characters.
+    PUPPET_REQUIRE_DATA(a, "animated-drawings/characters/char1/texture.png");
+    PUPPET_REQUIRE_DATA(b, "animated-drawings/characters/char2/texture.png");
+    const Session s =
+        runSession("0 camera show " + a.string() + "\n" + press(500) + "3000 camera show " +
+                       b.string() + "\n" + press(3800) + "9000 button next press\n" +
+                       "9100 button next release\n" + "40000 quit\n",
+                   freshDir("attract-both"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    ASSERT_EQ(s.count("capture"), 2u) << s.dump();
+    const KioskEvent* ended = s.find("attract", "show ended");
+    ASSERT_NE(ended, nullptr) << s.dump();
+    EXPECT_NE(s.log.find("attract stage: 2 characters"), std::string::npos) << s.log;
+}
+
 TEST(KioskSession, TheCheckScreenGoesOnByItself) {
     PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char5/image.png");  // six arms
     const Session s =
