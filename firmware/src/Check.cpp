@@ -93,25 +93,25 @@ glm::dvec2 Kiosk::Impl::toDrawing(glm::vec2 s) const {
     return {(s.x - check.drawRect.x) / check.scale, (s.y - check.drawRect.y) / check.scale};
 }
 
-std::vector<Rect> Kiosk::Impl::checkToolRects() const {
+std::array<Rect, 5> Kiosk::Impl::checkToolRects() const {
     // Joints, feet, segments, parts, undo: a column on the right.
     const float w = static_cast<float>(dev.display->width());
     const float h = static_cast<float>(dev.display->height());
     const float s = std::min(h / 6.5f, w * 0.1f);
-    std::vector<Rect> r;
-    for (int i = 0; i < 5; ++i) {
-        r.push_back({w - 2.2f * s, 10 + static_cast<float>(i) * s * 1.05f, s, s});
+    std::array<Rect, 5> r{};
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        r[i] = {w - 2.2f * s, 10 + static_cast<float>(i) * s * 1.05f, s, s};
     }
     return r;
 }
 
-std::vector<Rect> Kiosk::Impl::partAttributeRects() const {
+std::array<Rect, 5> Kiosk::Impl::partAttributeRects() const {
     // Translate, direction, enclosed, hidden on back, remove: a row under the drawing.
     const float h = static_cast<float>(dev.display->height());
     const float s = h / 8.0f;
-    std::vector<Rect> r;
-    for (int i = 0; i < 5; ++i) {
-        r.push_back({12 + static_cast<float>(i) * s * 1.15f, h - s - 10, s, s});
+    std::array<Rect, 5> r{};
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        r[i] = {12 + static_cast<float>(i) * s * 1.15f, h - s - 10, s, s};
     }
     return r;
 }

@@ -175,15 +175,15 @@ struct Kiosk::Impl {
     void onRebuilt(std::uint64_t serial, Result<std::shared_ptr<CharacterAsset>> r);
     glm::vec2 toScreen(glm::dvec2 drawingPx) const;
     glm::dvec2 toDrawing(glm::vec2 screen) const;
-    std::vector<Rect> checkToolRects() const;
-    std::vector<Rect> partAttributeRects() const;
+    std::array<Rect, 5> checkToolRects() const;  // no allocation: drawn every frame
+    std::array<Rect, 5> partAttributeRects() const;
 
     // --- staff (Staff.cpp)
     void enterStaff(const std::string& how);
     void staffGesture(const drivers::Gesture& g);
     void staffButton(Button b);
     void staffActivate(int tile);
-    std::vector<Rect> staffTiles() const;
+    std::array<Rect, 6> staffTiles() const;
     void renderStaffText();
     void clearGallery();
     void loadTouchCorrection();
@@ -235,11 +235,11 @@ struct Kiosk::Impl {
     cv::Mat1b capturedThumb;  // 32x24 luma of the page at the last capture
     cv::Mat1b currentThumb;   // the same of the latest preview
     cv::Mat thumbScratch, thumbDiff;
-    bool changedSinceCapture = true;  // the camera saw something else since then
-    std::uint64_t previewSequence = 0;  // of the latest preview frame
-    std::uint64_t captureSequence = 0;  // the latest preview frame when the photo was taken
+    bool changedSinceCapture = true;           // the camera saw something else since then
+    std::uint64_t previewSequence = 0;         // of the latest preview frame
+    std::uint64_t captureSequence = 0;         // the latest preview frame when the photo was taken
     std::optional<PageView> pageAfterCapture;  // the first view of a frame after the photo
-    OwnedTexture frozen;              // the frame shown while understanding
+    OwnedTexture frozen;                       // the frame shown while understanding
     std::uint64_t captureSerial = 0;
     Instant captureAt{};
     std::shared_ptr<std::atomic<int>> progress = std::make_shared<std::atomic<int>>(0);

@@ -47,16 +47,16 @@ bool plausibleCorrection(const std::array<double, 6>& m, double w, double h) {
 
 }  // namespace
 
-std::vector<Rect> Kiosk::Impl::staffTiles() const {
+std::array<Rect, 6> Kiosk::Impl::staffTiles() const {
     const float w = static_cast<float>(dev.display->width());
     const float h = static_cast<float>(dev.display->height());
     const float s = std::min(w / 4.2f, h / 3.4f);
     const float gx = (w - 3 * s) / 4, top = h * 0.06f;
-    std::vector<Rect> r;
-    for (int i = 0; i < 6; ++i) {
-        const int col = i % 3, row = i / 3;
-        r.push_back({gx + static_cast<float>(col) * (s + gx),
-                     top + static_cast<float>(row) * (s * 1.08f), s, s});
+    std::array<Rect, 6> r{};
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        const std::size_t col = i % 3, row = i / 3;
+        r[i] = {gx + static_cast<float>(col) * (s + gx),
+                top + static_cast<float>(row) * (s * 1.08f), s, s};
     }
     return r;
 }
@@ -275,13 +275,13 @@ void Kiosk::Impl::staffGesture(const drivers::Gesture& g) {
                 B(2 * i + 1) = p[3];
             }
             cv::Mat1d x;
-            std::array<double, 6> m{};
+            std::array<double, 6> solution{};
             const bool solved = cv::solve(A, B, x, cv::DECOMP_SVD);
             for (int i = 0; solved && i < 6; ++i) {
-                m[static_cast<std::size_t>(i)] = x(i);
+                solution[static_cast<std::size_t>(i)] = x(i);
             }
-            if (solved && plausibleCorrection(m, w, h)) {
-                touchCorrection = m;
+            if (solved && plausibleCorrection(solution, w, h)) {
+                touchCorrection = solution;
                 saveTouchCorrection();
                 note("staff calibrated the touchscreen");
             } else {

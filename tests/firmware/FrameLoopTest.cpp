@@ -14,7 +14,7 @@
 namespace puppet::firmware {
 namespace {
 
-TEST(KioskFrameLoop, AllocatesNothingPerFrameInAttractAndShow) {
+TEST(KioskFrameLoop, AllocatesNothingPerFrameInAttractShowCheckAndStaff) {
     PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char4/original_img.png");
     const auto out = std::filesystem::temp_directory_path() / "puppet-kiosk-frameloop";
     std::filesystem::remove_all(out);
@@ -25,7 +25,9 @@ TEST(KioskFrameLoop, AllocatesNothingPerFrameInAttractAndShow) {
     ASSERT_TRUE(board) << board.error().message;
     auto script = parseScript("0 camera show " + photo.string() +
                                   "\n4000 button play press\n4100 button play release\n"
-                                  "11000 quit\n",
+                                  "9000 button play press\n10200 button play release\n"
+                                  "14000 button play press\n14100 button play release\n"
+                                  "19000 touch hold 20 20 3500\n26000 quit\n",
                               "/");
     ASSERT_TRUE(script) << script.error().message;
     KioskOptions o;
@@ -70,6 +72,11 @@ TEST(KioskFrameLoop, AllocatesNothingPerFrameInAttractAndShow) {
     ASSERT_GT(counts[State::Show].frames, 20u);
     EXPECT_EQ(counts[State::Attract].allocating, 0u);
     EXPECT_EQ(counts[State::Show].allocating, 0u);
+    // The helper's check screen (a long press on play) and the staff screen.
+    ASSERT_GT(counts[State::Check].frames, 20u);
+    ASSERT_GT(counts[State::Staff].frames, 20u);
+    EXPECT_EQ(counts[State::Check].allocating, 0u);
+    EXPECT_EQ(counts[State::Staff].allocating, 0u);
     std::filesystem::remove_all(out);
 }
 
