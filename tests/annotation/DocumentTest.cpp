@@ -188,7 +188,7 @@ const Breakage kBreakages[] = {
      "joint left_hand: (190, 20) is"},
     {"SegmentDuplicateId", [](Annotation& a) { body(a).id = 1; },
      "segments[1] (id 1): id 1 is already used by segments[0]"},
-    {"SegmentNegativeId", [](Annotation& a) { head(a).id = -4; }, "ids must be >= 0"},
+    {"SegmentNegativeId", [](Annotation& a) { head(a).id = -4; }, "ids must be 0 to 32767"},
     {"SegmentMissingParent", [](Annotation& a) { body(a).parent = 7; },
      "segments[1] (id 2): parent segment 7 does not exist"},
     {"SegmentCycle",
@@ -235,6 +235,8 @@ const Breakage kBreakages[] = {
          a.segments.push_back(c);
      },
      "the segments of segment 1 leave"},
+    {"SegmentIdTooLarge", [](Annotation& a) { a.segments[0].id = 40000; },
+     "ids must be 0 to 32767"},
     {"PartDuplicateId", [](Annotation& a) { part(a, 13).id = 11; },
      "parts[3] (id 11): id 11 is already used by parts[1]"},
     {"PartMissingSegmentParent", [](Annotation& a) { part(a, 13).parent = 9; },

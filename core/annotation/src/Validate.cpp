@@ -199,8 +199,10 @@ Status validate(const Annotation& a) {
     std::map<int, std::size_t> segIndex;
     for (std::size_t i = 0; i < a.segments.size(); ++i) {
         const auto& s = a.segments[i];
-        if (s.id < 0) {
-            return fail(Errc::Corrupt, segName(i, s.id) + ": ids must be >= 0");
+        if (s.id < 0 || s.id > kMaxSegmentId) {
+            return fail(Errc::Corrupt, segName(i, s.id) + ": ids must be 0 to " +
+                                           std::to_string(kMaxSegmentId) +
+                                           " (the rig stores them in 16 bits)");
         }
         if (!segIndex.emplace(s.id, i).second) {
             return fail(Errc::Corrupt, segName(i, s.id) + ": id " + std::to_string(s.id) +

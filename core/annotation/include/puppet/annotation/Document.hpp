@@ -24,6 +24,7 @@ inline constexpr std::size_t kMaxJsonBytes = 4u << 20;
 inline constexpr std::size_t kMaxImageFileBytes = 128u << 20;
 inline constexpr int kMaxImageSide = 8192;
 inline constexpr int kMaxSegments = 64;
+inline constexpr int kMaxSegmentId = 32767;  // the rig keeps a triangle's segment in 16 bits
 inline constexpr int kMaxParts = 256;
 inline constexpr std::size_t kMaxLabelLength = 64;
 
