@@ -102,6 +102,16 @@ TEST(Camera, FollowMovesTheFocusOverTheFollowedPoint) {
     EXPECT_NEAR(c.target.y, rig->base.focus.y, 1e-12) << "the height stays";
     auto fixed = parseCameraSpec("yaw=0");
     EXPECT_NEAR(fixed->at(0, {2.0, 0, 0}).target.x, 0.0, 1e-12);
+    // The CLI's default (follow unless told): a path file named "follow" is no "follow=0".
+    EXPECT_TRUE(parseCameraSpec("yaw=30", true)->follow);
+    EXPECT_TRUE(parseCameraSpec("keys=0:0:0:3;1:9:0:3;2:18:0:3", true)->follow);
+    EXPECT_FALSE(parseCameraSpec("yaw=30,follow=0", true)->follow);
+}
+
+TEST(Camera, AHugePathFileIsRefusedWithoutReadingItAll) {
+    auto rig = parseCameraSpec("path=/dev/zero");
+    ASSERT_FALSE(rig);
+    EXPECT_NE(rig.error().message.find("over 1 MiB"), std::string::npos) << rig.error().message;
 }
 
 TEST(Camera, OrthographicCameraKeepsSizesAtAnyDepth) {

@@ -38,7 +38,6 @@ int failWith(int code, const std::string& what, const std::string& message) {
     return code;
 }
 
-
 bool parseSize(const std::string& text, int& w, int& h) {
     char x = 0;
     char tail = 0;
@@ -75,7 +74,8 @@ int runRender(int argc, char** argv) {
                    "page, fixed camera)")
         ->check(CLI::IsMember({"stage", "story"}));
     app.add_option("--size", size, "frame size WxH (even sides for MP4)");
-    app.add_option("--frames", frames, "output frames A:B (half-open; default: one loop of the clip)");
+    app.add_option("--frames", frames,
+                   "output frames A:B (half-open; default: one loop of the clip)");
     app.add_option("--fps", fps, "output frame rate")->check(CLI::Range(1.0, 120.0));
     app.add_option("--characters", characters, "characters on the stage, side by side")
         ->check(CLI::Range(1, 16));
@@ -110,12 +110,9 @@ int runRender(int argc, char** argv) {
         return failWith(cli::kExitUsage, "--characters",
                         "story mode plays one character over its own page");
     }
-    auto camera = scene::parseCameraSpec(cameraSpec);
+    auto camera = scene::parseCameraSpec(cameraSpec, /*followByDefault=*/true);
     if (!camera) {
         return failWith(cli::kExitUsage, "--camera", camera.error().message);
-    }
-    if (cameraSpec.find("follow") == std::string::npos) {
-        camera->follow = true;
     }
 
     const auto rig = rig::load(rigPath);

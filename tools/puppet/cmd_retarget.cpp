@@ -73,13 +73,10 @@ int runRetarget(int argc, char** argv) {
     } catch (const CLI::ParseError& e) {
         return app.exit(e) == 0 ? cli::kExitOk : cli::kExitUsage;
     }
-    auto camera = scene::parseCameraSpec(cameraSpec);
+    auto camera = scene::parseCameraSpec(cameraSpec, /*followByDefault=*/true);
     if (!camera) {
         std::fprintf(stderr, "puppet retarget: --camera: %s\n", camera.error().message.c_str());
         return cli::kExitUsage;
-    }
-    if (cameraSpec.find("follow") == std::string::npos) {
-        camera->follow = true;
     }
     rig::LoadOptions loadOptions;
     loadOptions.factorize = false;  // retargeting needs no ARAP data

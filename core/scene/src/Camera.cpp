@@ -232,20 +232,24 @@ Result<std::vector<CameraKey>> loadCameraPath(const std::filesystem::path& file)
     if (!in) {
         return fail(Errc::NotFound, "camera path: cannot open " + file.string());
     }
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (text.str().size() > (1u << 20)) {
+    // At most 1 MiB + 1 byte is read: a huge file (or /dev/zero) is refused, not buffered.
+    constexpr std::size_t kMax = 1u << 20;
+    std::string text(kMax + 1, '\0');
+    in.read(text.data(), static_cast<std::streamsize>(text.size()));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMax) {
         return fail(Errc::TooLarge, "camera path: " + file.string() + " is over 1 MiB");
     }
-    auto keys = parseCameraPath(text.str());
+    auto keys = parseCameraPath(text);
     if (!keys) {
         return fail(keys.error().code, file.string() + ": " + keys.error().message);
     }
     return keys;
 }
 
-Result<CameraRig> parseCameraSpec(std::string_view spec) {
+Result<CameraRig> parseCameraSpec(std::string_view spec, bool followByDefault) {
     CameraRig rig;
+    rig.follow = followByDefault;
     spec = trim(spec);
     if (spec.empty()) {
         return rig;

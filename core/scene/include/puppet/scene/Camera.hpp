@@ -61,8 +61,8 @@ struct CameraRig {
 // "yaw=0,orbit=8" or "path=moves.txt". Keys: yaw, pitch (degrees), distance (m), height (m, the
 // focus height), orbit (seconds per turn), fov (degrees), follow (0/1), keys (an inline path,
 // "t:yaw:pitch:distance[:height];..."), path (a path file, see parseCameraPath). An empty spec is
-// the default front view.
-Result<CameraRig> parseCameraSpec(std::string_view spec);
+// the default front view. `follow` is `followByDefault` unless the spec says.
+Result<CameraRig> parseCameraSpec(std::string_view spec, bool followByDefault = false);
 
 // A scripted path as text: one key per line, "seconds yaw_deg pitch_deg distance_m [height_m]",
 // '#' starts a comment; keys by strictly increasing time.
