@@ -200,6 +200,19 @@ TEST(ClipBuilder, RefusesWhatCannotBeMapped) {
     EXPECT_FALSE(buildClip(empty));
 }
 
+TEST(ClipBuilder, RefusesPositionsAFloatCannotHold) {
+    auto b = parseBvh(syntheticBvh(fair()));
+    ASSERT_TRUE(b) << b.error().message;
+    for (auto& n : b->nodes) {
+        if (n.name.find("Hand") != std::string::npos) {
+            n.offset.x = 1e39;  // finite as a double, beyond a float
+        }
+    }
+    auto c = buildClip(*b);
+    ASSERT_FALSE(c);
+    EXPECT_NE(c.error().message.find("not plausible"), std::string::npos) << c.error().message;
+}
+
 TEST(LoadMotion, PicksTheReaderByTheExtensionInAnyCase) {
     namespace fs = std::filesystem;
     const fs::path dir =

@@ -276,10 +276,21 @@ Result<Clip> buildClip(const Bvh& bvh, const BuildOptions& options) {
         floor = std::min(floor, first[static_cast<std::size_t>(k)].y);
     }
     clip.points.resize(raw.size());
+    // Positions a float cannot hold (absurd offsets in a finite BVH) are refused here: the
+    // conversion itself would be undefined.
+    constexpr double kMaxMetres = 1e6;
     for (std::size_t i = 0; i < raw.size(); ++i) {
         const glm::dvec3& v = raw[i];
         const glm::dvec3 turned(c * v.x + s * v.z, v.y, -s * v.x + c * v.z);
-        clip.points[i] = glm::vec3(turned - origin - glm::dvec3(0, floor, 0));
+        const glm::dvec3 p = turned - origin - glm::dvec3(0, floor, 0);
+        if (!(std::abs(p.x) < kMaxMetres && std::abs(p.y) < kMaxMetres &&
+              std::abs(p.z) < kMaxMetres)) {
+            return fail(Errc::InvalidArgument,
+                        "a joint lies " + std::to_string(glm::length(p)) + " m away in frame " +
+                            std::to_string(i / kClipPoints) +
+                            ": the BVH's offsets or units are not plausible");
+        }
+        clip.points[i] = glm::vec3(p);
     }
     const Turn turn = measureTurn(clip);
     info.turnDegrees = turn.net;
