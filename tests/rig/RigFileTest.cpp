@@ -205,6 +205,14 @@ TEST(RigFile, DamagedPayloadsWithValidChecksumsNeverCrashTheLoader) {
     auto r = decode(bin::seal(kRigMagic, kRigFileVersion, p));
     ASSERT_FALSE(r);
     EXPECT_NE(r.error().message.find("textures"), std::string::npos) << r.error().message;
+    // A first texture said to be 16384 x 16384 (1 GiB decoded): refused before decoding.
+    p = payload;
+    const std::int32_t side = 16384;
+    std::memcpy(p.data() + countAt + 8 + 8, &side, sizeof(side));
+    std::memcpy(p.data() + countAt + 8 + 12, &side, sizeof(side));
+    r = decode(bin::seal(kRigMagic, kRigFileVersion, p));
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("Mpx"), std::string::npos) << r.error().message;
 }
 
 }  // namespace

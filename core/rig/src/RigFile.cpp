@@ -24,6 +24,8 @@ namespace {
 //       drawn | i32 depth | f64 keyLeft[9], keyRight[9] (column-major) | i32 attachSegment } }
 constexpr std::uint64_t kMaxTextures = 2048;
 constexpr int kMaxTextureSide = 16384;
+// All textures together, decoded (4 bytes a pixel: 256 MiB). A kiosk rig has a few million.
+constexpr std::uint64_t kMaxTexturePixels = std::uint64_t{64} << 20;
 constexpr std::uint64_t kMaxPngBytes = 256u << 20;
 constexpr std::uint64_t kMaxVariants = 4;
 constexpr std::uint64_t kMaxVertices = 1u << 20;
@@ -447,6 +449,7 @@ Result<Rig> decode(std::span<const std::uint8_t> file, const LoadOptions& option
         return bad(std::to_string(nTex) + " textures exceed the limit");
     }
     std::vector<cv::Size> sizes;
+    std::uint64_t pixels = 0;
     rig.textures.resize(static_cast<std::size_t>(nTex));
     for (auto& t : rig.textures) {
         std::int32_t ox = 0, oy = 0, tw = 0, th = 0;
@@ -458,6 +461,11 @@ Result<Rig> decode(std::span<const std::uint8_t> file, const LoadOptions& option
             std::abs(ox) > kMaxTextureSide || std::abs(oy) > kMaxTextureSide) {
             return bad("texture of " + std::to_string(tw) + "x" + std::to_string(th) + " at (" +
                        std::to_string(ox) + ", " + std::to_string(oy) + ")");
+        }
+        pixels += static_cast<std::uint64_t>(tw) * static_cast<std::uint64_t>(th);
+        if (pixels > kMaxTexturePixels) {
+            return bad("the textures add up to more than " +
+                       std::to_string(kMaxTexturePixels >> 20) + " Mpx");  // before decoding
         }
         std::vector<std::uint8_t> png;
         RIG_TRY(r.getArray(png, kMaxPngBytes));
