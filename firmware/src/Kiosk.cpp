@@ -848,6 +848,12 @@ void Kiosk::Impl::onStill(std::uint64_t serial, Result<drivers::Frame> still) {
         return;
     }
     cv::Mat3b photo = still->bgr;
+    // "The same sheet" is what the preview shows from now on (not a frame from before the
+    // still, which may be older than the sheet or come late from a camera being replaced).
+    changedSinceCapture = false;
+    capturedThumb.release();
+    captureSequence = previewSequence;
+    pageAfterCapture.reset();
     std::string size = std::to_string(photo.cols) + "x" + std::to_string(photo.rows);
     if (dev.scriptCamera != nullptr && dev.scriptCamera->sceneSize() != photo.size()) {
         const cv::Size s = dev.scriptCamera->sceneSize();
@@ -1412,9 +1418,9 @@ void Kiosk::Impl::onPreview(const drivers::Frame& f) {
     }
     preview.dirty = true;
     havePreview = true;
-    previewSequence = f.sequence;
+    ++previewSequence;  // ours: a camera's own sequence starts again when it is reopened
     thumb(f.bgr, thumbScratch, currentThumb);
-    if (capturedThumb.empty() && captureSerial > 0 && f.sequence > captureSequence) {
+    if (capturedThumb.empty() && captureSerial > 0 && previewSequence > captureSequence) {
         currentThumb.copyTo(capturedThumb);
     }
     if (!changedSinceCapture && !capturedThumb.empty() &&
@@ -1432,7 +1438,7 @@ void Kiosk::Impl::onPreview(const drivers::Frame& f) {
     lastAnalysis = now();
     f.bgr.copyTo(analysisInput);
     analyzing = true;
-    const std::uint64_t seq = f.sequence;
+    const std::uint64_t seq = previewSequence;
     analyzer->submit(
         [this, seq, l = loop.get()] {
             PageView v = analyse(analysisInput, seq);

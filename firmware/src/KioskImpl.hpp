@@ -52,8 +52,8 @@ struct PageView {
     bool cutOff = false;
     std::array<cv::Point2f, 4> corners{};
     int width = 0, height = 0;
-    double brightness = 0;  // mean luma of the frame, 0..255
-    std::uint64_t sequence = 0;
+    double brightness = 0;       // mean luma of the frame, 0..255
+    std::uint64_t sequence = 0;  // the kiosk's number of the preview frame analysed
 };
 
 // A texture the kiosk owns (BGRA pixels + the reference the renderer caches by key).
