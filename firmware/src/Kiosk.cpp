@@ -823,12 +823,7 @@ void Kiosk::Impl::capture(const std::string& why) {
         preview.pixels.copyTo(frozen.pixels);
         frozen.bind();
     }
-    // What "the same sheet" looks like is taken from the first preview frame after the photo
-    // (the latest one may be older than the sheet: a child pressing as it lands).
-    changedSinceCapture = false;
-    capturedThumb.release();
-    captureSequence = previewSequence;
-    pageAfterCapture.reset();
+    sameSheetFromHere();
     const std::uint64_t serial = captureSerial;
     auto st = dev.camera->captureStill(
         [this, serial](Result<drivers::Frame> f) { onStill(serial, std::move(f)); });
@@ -836,6 +831,16 @@ void Kiosk::Impl::capture(const std::string& why) {
         showProblem(cameraConnected ? ProblemKind::Internal : ProblemKind::CameraGone,
                     "no still: " + st.error().message, State::Scan);
     }
+}
+
+void Kiosk::Impl::sameSheetFromHere() {
+    // "The same sheet" is what the preview shows after this, the photo (the latest frame may be
+    // older than the sheet: a child pressing as it lands). Not from when the still arrives: a
+    // slow still may come after the next child's sheet is down.
+    changedSinceCapture = false;
+    capturedThumb.release();
+    captureSequence = previewSequence;
+    pageAfterCapture.reset();
 }
 
 void Kiosk::Impl::onStill(std::uint64_t serial, Result<drivers::Frame> still) {
@@ -848,12 +853,6 @@ void Kiosk::Impl::onStill(std::uint64_t serial, Result<drivers::Frame> still) {
         return;
     }
     cv::Mat3b photo = still->bgr;
-    // "The same sheet" is what the preview shows from now on (not a frame from before the
-    // still, which may be older than the sheet or come late from a camera being replaced).
-    changedSinceCapture = false;
-    capturedThumb.release();
-    captureSequence = previewSequence;
-    pageAfterCapture.reset();
     std::string size = std::to_string(photo.cols) + "x" + std::to_string(photo.rows);
     if (dev.scriptCamera != nullptr && dev.scriptCamera->sceneSize() != photo.size()) {
         const cv::Size s = dev.scriptCamera->sceneSize();

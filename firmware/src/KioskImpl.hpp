@@ -132,6 +132,7 @@ struct Kiosk::Impl {
     void turnView();
     void saveCurrent();
     void keepForAttract(std::shared_ptr<CharacterAsset> c);  // newest first, bounded
+    void sameSheetFromHere();  // the next preview frames are "the sheet just photographed"
     void endShow();
     void setAttractStage();
     void buildStage(std::vector<CharacterAsset*> cast, bool show);

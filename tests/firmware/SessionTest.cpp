@@ -467,10 +467,11 @@ TEST(KioskSession, TheSameSheetIsNotNewWhenThePhotoWasTakenBeforeThePreviewSawIt
     const fs::path photo = asset("demo-drawing.png");
     ASSERT_TRUE(fs::exists(photo)) << photo;
     const Session s = runSession(
-        "0 camera show " + photo.string() + "\n" + press(0) + press(4000) + "6000 quit\n",
+        "0 camera show " + photo.string() + "\n" + press(0) + press(5000) + "9000 quit\n",
         freshDir("same-sheet"), framesOff());
     ASSERT_EQ(s.exitCode, 0) << s.dump();
-    EXPECT_EQ(s.count("capture"), 1u) << s.dump();
+    EXPECT_EQ(s.count("capture", "pressed"), 1u) << "one photo (notes may also come in capture)\n"
+                                                 << s.dump();
     EXPECT_NE(s.find("show", "first frame"), nullptr) << s.dump();
 }
 
@@ -485,7 +486,7 @@ TEST(KioskSession, ACharacterWhoseShowANewSheetCutShortStillJoinsTheAttractLoop)
                        "9100 button next release\n" + "40000 quit\n",
                    freshDir("attract-both"), framesOff());
     ASSERT_EQ(s.exitCode, 0) << s.dump();
-    ASSERT_EQ(s.count("capture"), 2u) << s.dump();
+    ASSERT_EQ(s.count("capture", "pressed"), 2u) << s.dump();
     const KioskEvent* ended = s.find("attract", "show ended");
     ASSERT_NE(ended, nullptr) << s.dump();
     EXPECT_NE(s.log.find("attract stage: 2 characters"), std::string::npos) << s.log;
