@@ -289,11 +289,11 @@ Status DrmDevice::findAtomicProperties() {
     p.connectorCrtcId = propertyId(fd, connectorId_, DRM_MODE_OBJECT_CONNECTOR, "CRTC_ID");
     p.crtcModeId = propertyId(fd, crtcId_, DRM_MODE_OBJECT_CRTC, "MODE_ID");
     p.crtcActive = propertyId(fd, crtcId_, DRM_MODE_OBJECT_CRTC, "ACTIVE");
+    AtomicFlip::PlaneProps& q = p.plane;
     const std::pair<std::uint32_t*, const char*> plane[] = {
-        {&p.planeFbId, "FB_ID"}, {&p.planeCrtcId, "CRTC_ID"}, {&p.srcX, "SRC_X"},
-        {&p.srcY, "SRC_Y"},      {&p.srcW, "SRC_W"},          {&p.srcH, "SRC_H"},
-        {&p.crtcX, "CRTC_X"},    {&p.crtcY, "CRTC_Y"},        {&p.crtcW, "CRTC_W"},
-        {&p.crtcH, "CRTC_H"}};
+        {&q.fbId, "FB_ID"}, {&q.crtcId, "CRTC_ID"}, {&q.srcX, "SRC_X"},   {&q.srcY, "SRC_Y"},
+        {&q.srcW, "SRC_W"}, {&q.srcH, "SRC_H"},     {&q.crtcX, "CRTC_X"}, {&q.crtcY, "CRTC_Y"},
+        {&q.crtcW, "CRTC_W"}, {&q.crtcH, "CRTC_H"}};
     for (const auto& [id, name] : plane) {
         *id = propertyId(fd, planeId_, DRM_MODE_OBJECT_PLANE, name);
         if (*id == 0) {
@@ -304,6 +304,7 @@ Status DrmDevice::findAtomicProperties() {
         return fail(Errc::Unsupported, "connector or CRTC lacks atomic properties");
     }
     props_ = p;
+    flip_ = AtomicFlip(planeId_, p.plane, crtcId_, mode_.hdisplay, mode_.vdisplay);
     return {};
 }
 
@@ -358,42 +359,34 @@ Result<FramebufferId> DrmDevice::addFramebuffer(BufferId buffer) {
     return fb;
 }
 
-Status DrmDevice::atomicCommit(FramebufferId fb, bool modeset) {
+// The mode set goes through libdrm (it happens once); flips use the prepared request.
+Status DrmDevice::modesetAtomic(FramebufferId fb) {
     AtomicReq req(drmModeAtomicAlloc());
     if (!req) {
         return fail(Errc::DeviceError, "drmModeAtomicAlloc failed");
     }
     drmModeAtomicReq* r = req.get();
-    if (modeset) {
-        drmModeAtomicAddProperty(r, connectorId_, props_.connectorCrtcId, crtcId_);
-        drmModeAtomicAddProperty(r, crtcId_, props_.crtcModeId, modeBlob_);
-        drmModeAtomicAddProperty(r, crtcId_, props_.crtcActive, 1);
+    drmModeAtomicAddProperty(r, connectorId_, props_.connectorCrtcId, crtcId_);
+    drmModeAtomicAddProperty(r, crtcId_, props_.crtcModeId, modeBlob_);
+    drmModeAtomicAddProperty(r, crtcId_, props_.crtcActive, 1);
+    const auto& ids = flip_.props();
+    const auto& values = flip_.values();
+    for (std::size_t i = 0; i < AtomicFlip::kProps; ++i) {
+        drmModeAtomicAddProperty(r, flip_.plane(), ids[i], i == 0 ? fb : values[i]);
     }
-    const std::uint64_t w = mode_.hdisplay, h = mode_.vdisplay;
-    drmModeAtomicAddProperty(r, planeId_, props_.planeFbId, fb);
-    drmModeAtomicAddProperty(r, planeId_, props_.planeCrtcId, crtcId_);
-    drmModeAtomicAddProperty(r, planeId_, props_.srcX, 0);
-    drmModeAtomicAddProperty(r, planeId_, props_.srcY, 0);
-    drmModeAtomicAddProperty(r, planeId_, props_.srcW, w << 16);  // 16.16 fixed point
-    drmModeAtomicAddProperty(r, planeId_, props_.srcH, h << 16);
-    drmModeAtomicAddProperty(r, planeId_, props_.crtcX, 0);
-    drmModeAtomicAddProperty(r, planeId_, props_.crtcY, 0);
-    drmModeAtomicAddProperty(r, planeId_, props_.crtcW, w);
-    drmModeAtomicAddProperty(r, planeId_, props_.crtcH, h);
-    const std::uint32_t flags = modeset ? DRM_MODE_ATOMIC_ALLOW_MODESET
-                                        : DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_PAGE_FLIP_EVENT;
-    if (drmModeAtomicCommit(fd_.get(), r, flags, nullptr) != 0) {
-        return fail(Errc::DeviceError, std::string("atomic ") + (modeset ? "modeset" : "flip") +
-                                           ": " + errnoText(errno));
+    if (drmModeAtomicCommit(fd_.get(), r, DRM_MODE_ATOMIC_ALLOW_MODESET, nullptr) != 0) {
+        return fail(Errc::DeviceError, "atomic modeset: " + errnoText(errno));
     }
     return {};
 }
 
-Status DrmDevice::modesetAtomic(FramebufferId fb) {
-    return atomicCommit(fb, true);
-}
 Status DrmDevice::flipAtomic(FramebufferId fb) {
-    return atomicCommit(fb, false);
+    drm_mode_atomic request =
+        flip_.request(fb, DRM_MODE_ATOMIC_NONBLOCK | DRM_MODE_PAGE_FLIP_EVENT);
+    if (drmIoctl(fd_.get(), DRM_IOCTL_MODE_ATOMIC, &request) != 0) {
+        return fail(Errc::DeviceError, "atomic flip: " + errnoText(errno));
+    }
+    return {};
 }
 
 Status DrmDevice::modesetLegacy(FramebufferId fb) {

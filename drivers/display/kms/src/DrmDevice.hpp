@@ -15,6 +15,8 @@
 #include <puppet/display/kms/KmsDevice.hpp>
 #include <puppet/display/kms/KmsLogic.hpp>
 
+#include "AtomicFlip.hpp"
+
 namespace puppet::display::kms {
 
 // An open file descriptor.
@@ -79,13 +81,11 @@ public:
 private:
     DrmDevice() = default;
     Status findAtomicProperties();
-    Status atomicCommit(FramebufferId fb, bool modeset);
 
     struct Props {
         std::uint32_t connectorCrtcId = 0;
         std::uint32_t crtcModeId = 0, crtcActive = 0;
-        std::uint32_t planeFbId = 0, planeCrtcId = 0, srcX = 0, srcY = 0, srcW = 0, srcH = 0,
-                      crtcX = 0, crtcY = 0, crtcW = 0, crtcH = 0;
+        AtomicFlip::PlaneProps plane;
     };
 
     UniqueFd fd_;
@@ -96,6 +96,7 @@ private:
     std::uint32_t modeBlob_ = 0;
     bool atomic_ = false;
     Props props_;
+    AtomicFlip flip_;  // built with props_: every atomic flip
     std::unique_ptr<drmModeCrtc, CrtcDeleter> savedCrtc_;  // restored on exit
     // Declared after the fd: destroyed before it (surface before device).
     std::unique_ptr<gbm_device, GbmDeviceDeleter> gbm_;
