@@ -6,6 +6,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/base/ImageHeader.hpp>
 #include <puppet/base/Log.hpp>
 #include <puppet/display/Backends.hpp>
 #include <puppet/display/Factory.hpp>
@@ -119,21 +120,24 @@ void ScriptCamera::lay(cv::Mat preview, std::vector<std::uint8_t> jpeg, cv::Size
 }
 
 Status ScriptCamera::show(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
-        log::error("camera", "camera show " + path + ": cannot read it");
-        return fail(Errc::NotFound, "cannot read " + path);
-    }
-    std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), {});
+    // Decoded first: that refuses a missing, damaged or oversized file before reading it whole.
     auto img = image::readImage(path);
     if (!img) {
         log::error("camera", "camera show " + path + ": " + img.error().message);
         return tl::unexpected(img.error());
     }
+    std::ifstream in(path, std::ios::binary);
+    std::vector<std::uint8_t> bytes;
+    if (in) {
+        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    }
+    if (bytes.empty()) {
+        log::error("camera", "camera show " + path + ": cannot read it");
+        return fail(Errc::IoError, "cannot read " + path);
+    }
     // The camera delivers JPEG: a photo stored as JPEG is its own still, anything else (PNG) is
     // encoded once, as the camera would.
-    const bool isJpeg = bytes.size() > 3 && bytes[0] == 0xFF && bytes[1] == 0xD8;
-    if (!isJpeg) {
+    if (sniffImageFormat(bytes) != ImageFormat::Jpeg) {
         bytes = encodeJpeg(*img);
     }
     lay(previewCopy(*img, config_.preview.width), std::move(bytes), img->size(), path);
@@ -205,7 +209,12 @@ Status ScriptCamera::captureStill(drivers::StillHandler done) {
     decoder_ =
         std::thread([this, jpeg = jpeg_, flag, seq, done = std::move(done),
                      alive = std::weak_ptr<bool>(alive_), busy = decoding_, l = &loop_]() mutable {
-            cv::Mat bgr = cv::imdecode(*jpeg, flag);
+            cv::Mat bgr;
+            try {  // an exception would end the kiosk from this thread
+                bgr = cv::imdecode(*jpeg, flag);
+            } catch (const std::exception&) {
+                bgr.release();
+            }
             l->post([this, bgr, seq, done = std::move(done), alive, busy]() mutable {
                 busy->store(false);
                 auto a = alive.lock();

@@ -1,3 +1,3 @@
 puppet_test(base_tests LABEL unit
-  SOURCES BinaryIOTest.cpp JointsTest.cpp TextTest.cpp
+  SOURCES BinaryIOTest.cpp ImageHeaderTest.cpp JointsTest.cpp TextTest.cpp
   DEPS puppet::base)

@@ -77,6 +77,49 @@ TEST(Read, BadFilesAreRefusedWithTheReason) {
     std::filesystem::remove(path);
 }
 
+TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
+    // A small JPEG whose frame header is changed to claim 30000 x 30000 pixels: decoding it would
+    // take 2.7 GB (libjpeg pads the missing data); the header alone is enough to refuse it.
+    std::vector<std::uint8_t> jpg;
+    cv::imencode(".jpg", cv::Mat3b(16, 16, cv::Vec3b(90, 90, 90)), jpg);
+    std::size_t sof = 2;
+    while (sof + 9 < jpg.size() && !(jpg[sof] == 0xFF && jpg[sof + 1] == 0xC0)) {
+        sof += 2 + static_cast<std::size_t>((jpg[sof + 2] << 8) | jpg[sof + 3]);
+    }
+    ASSERT_LT(sof + 9, jpg.size()) << "no SOF0 in OpenCV's JPEG";
+    for (std::size_t at : {sof + 5, sof + 7}) {
+        jpg[at] = 30000 >> 8;
+        jpg[at + 1] = 30000 & 0xFF;
+    }
+    const auto path = temp("huge.jpg");
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
+    const auto r = readImage(path);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, Errc::TooLarge);
+    EXPECT_NE(r.error().message.find("30000x30000"), std::string::npos) << r.error().message;
+    // The same limit for every caller: a folder's texture is refused at its own limit.
+    const auto small = decodeImageFile(path, cv::IMREAD_UNCHANGED, {.maxSide = 8192});
+    ASSERT_FALSE(small);
+    EXPECT_EQ(small.error().code, Errc::TooLarge);
+    std::filesystem::remove(path);
+}
+
+TEST(Read, AFileOverTheByteLimitIsRefusedUnread) {
+    const auto path = temp("big.png");
+    std::vector<std::uint8_t> png;
+    cv::imencode(".png", cv::Mat3b(64, 64, cv::Vec3b(1, 2, 3)), png);
+    std::ofstream(path, std::ios::binary)
+        .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+    const auto r = decodeImageFile(path, cv::IMREAD_COLOR, {.maxFileBytes = png.size() - 1});
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, Errc::TooLarge);
+    const auto ok = decodeImageFile(path, cv::IMREAD_COLOR, {.maxFileBytes = png.size()});
+    ASSERT_TRUE(ok) << ok.error().message;
+    EXPECT_EQ(ok->size(), cv::Size(64, 64));
+    std::filesystem::remove(path);
+}
+
 TEST(Read, PhoneJpegFromTheDataIsUpright) {
     PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char4/original_img.png");
     const auto r = readImage(photo);

@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <puppet/annotation/Document.hpp>
+#include <puppet/image/Read.hpp>
 
 namespace puppet::annotation {
 
@@ -580,28 +581,11 @@ Result<Annotation> load(const std::filesystem::path& dir) {
     std::ostringstream ss;
     ss << in.rdbuf();
     const ImageReader reader = [&dir](const std::string& file) -> Result<cv::Mat> {
-        const auto p = dir / file;
-        std::error_code e;
-        const auto n = std::filesystem::file_size(p, e);
-        if (e) {
-            return fail(Errc::NotFound, "cannot read '" + file + "': " + e.message());
-        }
-        if (n > kMaxImageFileBytes) {
-            return fail(Errc::TooLarge, "'" + file + "' is larger than " +
-                                            std::to_string(kMaxImageFileBytes) + " bytes");
-        }
-        cv::Mat img;
-        try {
-            img = cv::imread(p.string(), cv::IMREAD_UNCHANGED);
-        } catch (const cv::Exception& ex) {
-            return fail(Errc::Corrupt, "cannot decode '" + file + "': " + ex.what());
-        }
-        if (img.empty()) {
-            return fail(Errc::Corrupt, "cannot decode '" + file + "' as an image");
-        }
-        if (img.cols > kMaxImageSide || img.rows > kMaxImageSide) {
-            return fail(Errc::TooLarge, "'" + file + "' is larger than " +
-                                            std::to_string(kMaxImageSide) + " px on a side");
+        auto img = image::decodeImageFile(dir / file, cv::IMREAD_UNCHANGED,
+                                          {kMaxImageSide, kMaxImageFileBytes});
+        if (!img) {
+            const Errc code = img.error().code == Errc::BadImage ? Errc::Corrupt : img.error().code;
+            return fail(code, "'" + file + "': " + img.error().message);
         }
         return img;
     };

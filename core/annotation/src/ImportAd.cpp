@@ -12,6 +12,7 @@
 #include <puppet/annotation/Document.hpp>
 #include <puppet/annotation/ImportAd.hpp>
 #include <puppet/image/MaskOps.hpp>
+#include <puppet/image/Read.hpp>
 
 namespace puppet::annotation {
 namespace {
@@ -28,22 +29,9 @@ std::string joinNames(const std::vector<std::string>& v, std::size_t max = 8) {
 }
 
 Result<cv::Mat> readImage(const std::filesystem::path& p, int flags) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(p, ec)) {
-        return fail(Errc::NotFound, p.string() + ": no such file");
-    }
-    cv::Mat img;
-    try {
-        img = cv::imread(p.string(), flags);
-    } catch (const cv::Exception& e) {
-        return fail(Errc::Corrupt, p.string() + ": " + e.what());
-    }
-    if (img.empty()) {
-        return fail(Errc::Corrupt, p.string() + ": not a readable image");
-    }
-    if (img.cols > kMaxImageSide || img.rows > kMaxImageSide) {
-        return fail(Errc::TooLarge, p.string() + ": larger than " + std::to_string(kMaxImageSide) +
-                                        " px on a side");
+    auto img = image::decodeImageFile(p, flags, {kMaxImageSide, kMaxImageFileBytes});
+    if (!img && img.error().code == Errc::BadImage) {
+        return fail(Errc::Corrupt, img.error().message);
     }
     return img;
 }

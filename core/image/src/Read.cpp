@@ -1,10 +1,14 @@
+#include <cstdint>
 #include <fstream>
+#include <span>
 #include <string>
 #include <system_error>
+#include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/base/ImageHeader.hpp>
 #include <puppet/image/Read.hpp>
 
 namespace puppet::image {
@@ -14,13 +18,41 @@ namespace {
 // transparent pixels often hold black, so such files are read unchanged and composited. Every
 // other file is read with IMREAD_COLOR, which applies the EXIF orientation (IMREAD_UNCHANGED
 // would not).
-bool isPngWithAlpha(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    unsigned char head[26] = {};
-    in.read(reinterpret_cast<char*>(head), sizeof head);
-    const bool png = in.gcount() == sizeof head && head[0] == 0x89 && head[1] == 'P' &&
-                     head[2] == 'N' && head[3] == 'G';
-    return png && (head[25] == 4 || head[25] == 6);
+bool isPngWithAlpha(std::span<const std::uint8_t> head) {
+    return sniffImageFormat(head) == ImageFormat::Png && head.size() >= 26 &&
+           (head[25] == 4 || head[25] == 6);
+}
+
+Result<std::vector<std::uint8_t>> readBytes(const std::filesystem::path& path,
+                                            std::uintmax_t maxBytes) {
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        return fail(Errc::NotFound, path.string() + ": no such file");
+    }
+    const auto n = std::filesystem::file_size(path, ec);
+    if (ec) {
+        return fail(Errc::IoError, path.string() + ": " + ec.message());
+    }
+    if (n > maxBytes) {
+        return fail(Errc::TooLarge, path.string() + ": " + std::to_string(n) +
+                                        " bytes, more than " + std::to_string(maxBytes));
+    }
+    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(n));
+    std::ifstream in(path, std::ios::binary);
+    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(n));
+    if (!in || static_cast<std::uintmax_t>(in.gcount()) != n) {
+        return fail(Errc::IoError, path.string() + ": cannot read it");
+    }
+    return bytes;
+}
+
+Status checkSide(const std::filesystem::path& path, int w, int h, int maxSide) {
+    if (w > maxSide || h > maxSide) {
+        return fail(Errc::TooLarge, path.string() + ": " + std::to_string(w) + "x" +
+                                        std::to_string(h) + " is larger than " +
+                                        std::to_string(maxSide) + " px on a side");
+    }
+    return {};
 }
 
 }  // namespace
@@ -67,15 +99,20 @@ Result<cv::Mat3b> toBgr(const cv::Mat& image) {
     return out;
 }
 
-Result<cv::Mat3b> readImage(const std::filesystem::path& path) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) {
-        return fail(Errc::NotFound, path.string() + ": no such file");
+Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
+                                const DecodeLimits& limits) {
+    auto bytes = readBytes(path, limits.maxFileBytes);
+    if (!bytes) {
+        return tl::unexpected(bytes.error());
     }
+    if (const auto size = encodedImageSize(*bytes); size) {
+        if (auto st = checkSide(path, size->width, size->height, limits.maxSide); !st) {
+            return tl::unexpected(st.error());
+        }
+    }  // damaged headers are the decoder's to report; other formats are checked below
     cv::Mat img;
     try {
-        img = cv::imread(path.string(),
-                         isPngWithAlpha(path) ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR);
+        img = cv::imdecode(*bytes, flags);
     } catch (const cv::Exception& e) {
         return fail(Errc::BadImage, path.string() + ": cannot decode: " + e.what());
     }
@@ -84,11 +121,22 @@ Result<cv::Mat3b> readImage(const std::filesystem::path& path) {
             Errc::BadImage,
             path.string() + ": cannot decode it as an image (not a photo or a damaged file)");
     }
-    if (img.cols > kMaxInputSide || img.rows > kMaxInputSide) {
-        return fail(Errc::TooLarge, path.string() + ": " + std::to_string(img.cols) + "x" +
-                                        std::to_string(img.rows) + " is larger than " +
-                                        std::to_string(kMaxInputSide) + " px on a side");
+    if (auto st = checkSide(path, img.cols, img.rows, limits.maxSide); !st) {
+        return tl::unexpected(st.error());
     }
+    return img;
+}
+
+Result<cv::Mat3b> readImage(const std::filesystem::path& path) {
+    // PNG with alpha is read unchanged (see isPngWithAlpha); the header is the first 26 bytes.
+    std::uint8_t head[26] = {};
+    std::ifstream(path, std::ios::binary).read(reinterpret_cast<char*>(head), sizeof head);
+    const bool alpha = isPngWithAlpha(head);
+    auto decoded = decodeImageFile(path, alpha ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR);
+    if (!decoded) {
+        return tl::unexpected(decoded.error());
+    }
+    const cv::Mat& img = *decoded;
     auto bgr = toBgr(img);
     if (!bgr) {
         return fail(bgr.error().code, path.string() + ": " + bgr.error().message);

@@ -1,12 +1,11 @@
 #include <algorithm>
 #include <cmath>
-#include <optional>
 #include <string>
-#include <utility>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/base/ImageHeader.hpp>
 #include <puppet/drivers/FrameDecode.hpp>
 
 namespace puppet::drivers {
@@ -46,55 +45,6 @@ Status checkJpeg(std::span<const std::uint8_t> bytes) {
 }
 
 namespace {
-
-// Walks the JPEG segments up to the start of scan and returns the frame size from its SOF.
-Result<std::pair<int, int>> jpegSize(std::span<const std::uint8_t> b) {
-    auto be16 = [&](std::size_t at) {
-        return (b[at] << 8) | b[at + 1];
-    };
-    std::size_t pos = 2;
-    std::optional<std::pair<int, int>> size;
-    while (pos + 4 <= b.size()) {
-        if (b[pos] != 0xFF) {
-            return fail(Errc::Corrupt, "the MJPEG frame has no marker at byte " +
-                                           std::to_string(pos) + " (damaged headers)");
-        }
-        const std::uint8_t marker = b[pos + 1];
-        if (marker == 0xFF) {
-            ++pos;  // fill byte
-            continue;
-        }
-        if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD8)) {
-            pos += 2;
-            continue;
-        }
-        if (marker == 0xDA) {
-            if (!size) {
-                return fail(Errc::Corrupt, "the MJPEG frame starts its scan before any SOF");
-            }
-            return *size;
-        }
-        const std::size_t len = static_cast<std::size_t>(be16(pos + 2));
-        if (len < 2 || pos + 2 + len > b.size()) {
-            return fail(Errc::Corrupt, "an MJPEG header segment runs past the frame's end");
-        }
-        const bool sof =
-            marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC;
-        if (sof) {
-            if (len < 8) {
-                return fail(Errc::Corrupt, "the MJPEG frame's SOF segment is too short");
-            }
-            const int h = be16(pos + 5);
-            const int w = be16(pos + 7);
-            if (w == 0 || h == 0 || b[pos + 9] == 0) {
-                return fail(Errc::Corrupt, "the MJPEG frame's SOF gives no size");
-            }
-            size = std::pair{w, h};
-        }
-        pos += 2 + len;
-    }
-    return fail(Errc::Corrupt, "the MJPEG frame has no start of scan");
-}
 
 // A pattern no decoded photo row reproduces, written into the last row before decoding:
 // OpenCV 4.6 leaves its output untouched when libjpeg rejects the headers and does not say so.
@@ -152,9 +102,9 @@ Status decodeFrame(PixelFormat format, std::span<const std::uint8_t> bytes, int 
             if (auto s = checkJpeg(bytes); !s) {
                 return s;
             }
-            const auto size = jpegSize(bytes);
+            const auto size = encodedImageSize(bytes);
             if (!size) {
-                return tl::unexpected(size.error());
+                return fail(Errc::Corrupt, "the MJPEG frame: " + size.error().message);
             }
             const auto [w, h] = *size;
             if ((width > 0 && w != width) || (height > 0 && h != height)) {

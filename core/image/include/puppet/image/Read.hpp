@@ -3,6 +3,7 @@
 // Reading a photo or scan from a file: EXIF orientation applied (a phone photo taken upright
 // reads upright), transparency composited onto white paper, safety limits on size.
 
+#include <cstdint>
 #include <filesystem>
 
 #include <opencv2/core.hpp>
@@ -11,7 +12,21 @@
 
 namespace puppet::image {
 
-inline constexpr int kMaxInputSide = 16384;  // px, after EXIF orientation
+inline constexpr int kMaxInputSide = 16384;                     // px, after EXIF orientation
+inline constexpr std::uintmax_t kMaxInputFileBytes = 256u << 20;  // an encoded photo
+
+struct DecodeLimits {
+    int maxSide = kMaxInputSide;
+    std::uintmax_t maxFileBytes = kMaxInputFileBytes;
+};
+
+// The file decoded by OpenCV with the given cv::IMREAD_ flags. It is refused before decoding
+// when it is larger than maxFileBytes or its PNG or JPEG header declares more than maxSide px on
+// a side (a damaged or hostile header would otherwise make the decoder allocate gigabytes);
+// other formats are checked once decoded. Errors: NotFound, IoError, TooLarge, BadImage (not an
+// image OpenCV can decode).
+Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
+                                const DecodeLimits& limits = {});
 
 // 8-bit BGR in the file's displayed orientation. Errors: NotFound (no such file), BadImage (not
 // an image OpenCV can decode, or empty), TooLarge (over kMaxInputSide).

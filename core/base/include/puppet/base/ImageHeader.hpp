@@ -1,0 +1,28 @@
+#pragma once
+
+// The pixel size an encoded image declares in its header, read before decoding it, so that a
+// damaged or hostile file claiming 60000 x 60000 pixels is refused before a decoder allocates
+// gigabytes for it. PNG (IHDR) and JPEG (the SOF segment, after any EXIF or ICC segments).
+
+#include <cstdint>
+#include <span>
+
+#include <puppet/base/Result.hpp>
+
+namespace puppet {
+
+enum class ImageFormat { Png, Jpeg, Other };
+
+struct ImageSize {
+    int width = 0;
+    int height = 0;
+};
+
+// Png or Jpeg from the signature; Other for anything else (or too short to tell).
+ImageFormat sniffImageFormat(std::span<const std::uint8_t> bytes);
+
+// The size from a PNG's or JPEG's header. Errors: Unsupported (another format), Corrupt (a PNG
+// or JPEG whose headers are damaged or give no size). Allocates only to report an error.
+Result<ImageSize> encodedImageSize(std::span<const std::uint8_t> bytes);
+
+}  // namespace puppet
