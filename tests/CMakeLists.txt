@@ -19,6 +19,11 @@ foreach(child IN LISTS children)
   if(child STREQUAL "support" OR (child STREQUAL "bench" AND NOT PUPPET_BUILD_BENCHMARKS))
     continue()
   endif()
+  # Without the test programs only the benchmarks and fuzz targets are configured (the test
+  # folders set properties on their test targets).
+  if(NOT PUPPET_BUILD_TESTS AND NOT child STREQUAL "bench" AND NOT child STREQUAL "fuzz")
+    continue()
+  endif()
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${child}/CMakeLists.txt)
     add_subdirectory(${child})
   endif()
