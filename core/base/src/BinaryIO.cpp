@@ -108,9 +108,12 @@ Result<Opened> open(std::span<const std::uint8_t> file, std::string_view magic,
 Result<std::vector<std::uint8_t>> readFile(const std::filesystem::path& path,
                                            std::uint64_t maxBytes) {
     std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+        return fail(Errc::NotFound, path.string() + ": no such file");
+    }
     const auto size = std::filesystem::file_size(path, ec);
     if (ec) {
-        return fail(Errc::NotFound, path.string() + ": " + ec.message());
+        return fail(Errc::IoError, path.string() + ": " + ec.message());
     }
     if (size > maxBytes) {
         return fail(Errc::TooLarge, path.string() + ": " + std::to_string(size) +

@@ -2,12 +2,12 @@
 #include <fstream>
 #include <span>
 #include <string>
-#include <system_error>
 #include <vector>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/base/BinaryIO.hpp>
 #include <puppet/base/ImageHeader.hpp>
 #include <puppet/image/Read.hpp>
 
@@ -21,29 +21,6 @@ namespace {
 bool isPngWithAlpha(std::span<const std::uint8_t> head) {
     return sniffImageFormat(head) == ImageFormat::Png && head.size() >= 26 &&
            (head[25] == 4 || head[25] == 6);
-}
-
-Result<std::vector<std::uint8_t>> readBytes(const std::filesystem::path& path,
-                                            std::uintmax_t maxBytes) {
-    std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) {
-        return fail(Errc::NotFound, path.string() + ": no such file");
-    }
-    const auto n = std::filesystem::file_size(path, ec);
-    if (ec) {
-        return fail(Errc::IoError, path.string() + ": " + ec.message());
-    }
-    if (n > maxBytes) {
-        return fail(Errc::TooLarge, path.string() + ": " + std::to_string(n) +
-                                        " bytes, more than " + std::to_string(maxBytes));
-    }
-    std::vector<std::uint8_t> bytes(static_cast<std::size_t>(n));
-    std::ifstream in(path, std::ios::binary);
-    in.read(reinterpret_cast<char*>(bytes.data()), static_cast<std::streamsize>(n));
-    if (!in || static_cast<std::uintmax_t>(in.gcount()) != n) {
-        return fail(Errc::IoError, path.string() + ": cannot read it");
-    }
-    return bytes;
 }
 
 Status checkSide(const std::filesystem::path& path, int w, int h, int maxSide) {
@@ -101,7 +78,7 @@ Result<cv::Mat3b> toBgr(const cv::Mat& image) {
 
 Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
                                 const DecodeLimits& limits) {
-    auto bytes = readBytes(path, limits.maxFileBytes);
+    auto bytes = bin::readFile(path, limits.maxFileBytes);
     if (!bytes) {
         return tl::unexpected(bytes.error());
     }
