@@ -477,6 +477,35 @@ TEST_F(Synthetic, PartLayersKeepTheirHierarchyTexturesAndKeyviews) {
     }
 }
 
+TEST(RigKeyviews, AMirroredPartSwapsAndConjugatesEvenWhenOnlyOneTransformIsGiven) {
+    // The arrow faces right, so the left view mirrors it (spec 2.8: (F T_R F, F T_L F)). Only
+    // its left keyview is given, a shift of +10 px; the right one is the default +delta.
+    auto a = figure();
+    auto& arrow = a.parts[static_cast<std::size_t>(partIndex(a, testing::kArrowId))];
+    arrow.translate = annotation::Translate::Smooth;
+    arrow.transformLeft = glm::dmat3(1.0);
+    (*arrow.transformLeft)[2][0] = 10.0;
+    arrow.transformRight.reset();
+    auto built = build(a, {});
+    ASSERT_TRUE(built) << built.error().message;
+    const auto layer = [&](int view) {
+        const auto& parts = built->views[static_cast<std::size_t>(view)].parts;
+        return *std::find_if(parts.begin(), parts.end(),
+                             [](const PartLayer& p) { return p.partId == testing::kArrowId; });
+    };
+    const PartLayer inLeft = layer(0), inRight = layer(1);
+    ASSERT_TRUE(inLeft.mirrored);
+    ASSERT_FALSE(inRight.mirrored);
+    // Unmirrored: the given left keyview as drawn, the default right one.
+    EXPECT_NEAR(inRight.keyLeft[2][0], 10.0, 1e-12);
+    const double delta = inRight.keyRight[2][0];
+    EXPECT_GT(delta, 0);
+    // Mirrored: the default right keyview becomes the left one, the given left one the right
+    // one with its shift negated.
+    EXPECT_NEAR(inLeft.keyLeft[2][0], -delta, 1e-9 * delta + 1e-9);
+    EXPECT_NEAR(inLeft.keyRight[2][0], -10.0, 1e-12);
+}
+
 // --- A7: meshes -------------------------------------------------------------------------------
 
 TEST_F(Synthetic, A7MeshesAreValidQualityMeshesOfTheirMasks) {

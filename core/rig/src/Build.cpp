@@ -900,29 +900,25 @@ private:
                 }
             }
             // Keyview transforms: given (image axes, anchor-relative) or the spec's defaults.
-            glm::dmat3 tL, tR;
-            if (part.transformLeft && part.transformRight) {
-                // The annotation's matrices are row-major in the document; glm is column-major,
-                // the loader already gives a glm matrix acting on column vectors.
+            // Defaults first (spec 2.8), then the annotation's matrices over them: they are
+            // row-major in the document, the loader already gives a glm matrix acting on column
+            // vectors; flipY takes image axes to C.
+            const double delta = 0.35 * refBox.width / 2.0;
+            glm::dmat3 tL(1.0), tR(1.0);
+            tL[2][0] = -delta;
+            tR[2][0] = delta;
+            if (part.transformLeft) {
                 tL = flipY * *part.transformLeft * flipY;
+            }
+            if (part.transformRight) {
                 tR = flipY * *part.transformRight * flipY;
-                if (L.mirrored) {
-                    const glm::dmat3 l = flipX * tR * flipX, r = flipX * tL * flipX;
-                    tL = l;
-                    tR = r;
-                }
-            } else {
-                const double delta = 0.35 * refBox.width / 2.0;
-                tL = glm::dmat3(1.0);
-                tR = glm::dmat3(1.0);
-                tL[2][0] = -delta;
-                tR[2][0] = delta;
-                if (part.transformLeft) {
-                    tL = flipY * *part.transformLeft * flipY;
-                }
-                if (part.transformRight) {
-                    tR = flipY * *part.transformRight * flipY;
-                }
+            }
+            // A view mirrored relative to the drawing swaps and conjugates the pair (spec 2.8),
+            // whether the user gave both, one or none (the defaults are mirror-invariant).
+            if (L.mirrored) {
+                const glm::dmat3 l = flipX * tR * flipX, r = flipX * tL * flipX;
+                tL = l;
+                tR = r;
             }
             if (part.translate == annotation::Translate::None) {
                 tL = glm::dmat3(1.0);
