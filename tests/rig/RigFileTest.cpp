@@ -149,6 +149,23 @@ TEST(RigFile, SavesAndLoadsFilesAndNamesMissingOnes) {
     std::filesystem::remove_all(dir);
 }
 
+TEST(RigFile, AMeshLargerThanTheReaderTakesIsNotWritten) {
+    // The reader takes 2^17 vertices a mesh (the triangulator stops at 50000); a writer that
+    // wrote more would leave a file that no kiosk loads.
+    Rig big = synthetic();
+    auto& rest = big.views[1].variants[0].mesh.rest;
+    rest.resize(std::size_t{1} << 17, rest.back());
+    big.views[1].variants[0].mesh.uv.resize(rest.size());
+    EXPECT_TRUE(encode(big));
+    rest.push_back(rest.back());
+    big.views[1].variants[0].mesh.uv.resize(rest.size());
+    const auto refused = encode(big);
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.error().code, Errc::TooLarge);
+    EXPECT_NE(refused.error().message.find("131073 vertices"), std::string::npos)
+        << refused.error().message;
+}
+
 TEST(RigFile, EveryTruncationIsRefused) {
     const auto& file = syntheticFile();
     ASSERT_GT(file.size(), 1000u);

@@ -96,6 +96,28 @@ TEST(CharacterModel, RefusesBrokenRigs) {
     r = testing::stickRig();
     r.views[0].joints[at(Joint::LeftHand)] = r.views[0].joints[at(Joint::LeftElbow)];
     expectError(r, "left_hand has length 0");
+    // A damaged rig whose triangles all cover the whole figure: its point-location grid would
+    // hold triangles x cells entries (gigabytes at the rig file's limits).
+    r = testing::stickRig();
+    {
+        auto& m = r.views[0].variants[0].mesh;
+        const auto extreme = [&](auto key) {
+            return static_cast<std::uint32_t>(
+                std::min_element(m.rest.begin(), m.rest.end(),
+                                 [&](auto a, auto b) { return key(a) < key(b); }) -
+                m.rest.begin());
+        };
+        const std::uint32_t left = extreme([](glm::dvec2 p) { return p.x; });
+        const std::uint32_t right = extreme([](glm::dvec2 p) { return -p.x; });
+        const std::uint32_t top = extreme([](glm::dvec2 p) { return -p.y; });
+        for (int k = 0; k < 2000; ++k) {
+            m.triangles.push_back({left, right, top});
+            m.triBone.push_back(m.triBone[0]);
+            m.triBoneDist.push_back(m.triBoneDist[0]);
+            m.triSeg.push_back(m.triSeg[0]);
+        }
+    }
+    expectError(r, "triangles overlap");
     ASSERT_TRUE(CharacterModel::create(testing::stickRig()));
 }
 

@@ -1,5 +1,6 @@
 #include <algorithm>
 #include <cmath>
+#include <new>
 #include <string>
 
 #include <opencv2/imgcodecs.hpp>
@@ -28,7 +29,9 @@ constexpr int kMaxTextureSide = 16384;
 constexpr std::uint64_t kMaxTexturePixels = std::uint64_t{64} << 20;
 constexpr std::uint64_t kMaxPngBytes = 256u << 20;
 constexpr std::uint64_t kMaxVariants = 4;
-constexpr std::uint64_t kMaxVertices = 1u << 20;
+// Per mesh. The triangulator stops at 50000 vertices (triangulate::Options::maxVertices); a mesh
+// at this limit still factorizes in tens of MiB, where 2^20 vertices asked for gigabytes.
+constexpr std::uint64_t kMaxVertices = 1u << 17;
 constexpr std::uint64_t kMaxParts = 1024;
 constexpr std::uint64_t kMaxName = 4096;
 constexpr std::uint64_t kMaxSegments = 256;
@@ -353,6 +356,16 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
 }  // namespace
 
 Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
+    for (const auto& view : rig.views) {
+        for (const auto& var : view.variants) {
+            if (var.mesh.rest.size() > kMaxVertices || var.mesh.triangles.size() > 2 * kMaxVertices) {
+                return fail(Errc::TooLarge, "rig file: a mesh of " +
+                                                std::to_string(var.mesh.rest.size()) +
+                                                " vertices is more than a rig file holds (" +
+                                                std::to_string(kMaxVertices) + ")");
+            }
+        }
+    }
     bin::Writer w;
     w.putString(rig.name);
     w.put<std::uint64_t>(rig.segments.size());
@@ -388,7 +401,9 @@ Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
     return bin::seal(kRigMagic, kRigFileVersion, w.bytes());
 }
 
-Result<Rig> decode(std::span<const std::uint8_t> file, const LoadOptions& options) {
+namespace {
+
+Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions& options) {
     auto opened = bin::open(file, kRigMagic, kRigFileVersion);
     if (!opened) {
         return tl::unexpected(opened.error());
@@ -495,6 +510,20 @@ Result<Rig> decode(std::span<const std::uint8_t> file, const LoadOptions& option
         }
     }
     return rig;
+}
+
+}  // namespace
+
+Result<Rig> decode(std::span<const std::uint8_t> file, const LoadOptions& options) {
+    // A file within every limit can still be more than this board has (textures are decoded,
+    // meshes factorized): the kiosk gets an error for that entry, not std::terminate.
+    try {
+        return decodeChecked(file, options);
+    } catch (const std::bad_alloc&) {
+        return fail(Errc::TooLarge, "rig file: out of memory while loading it");
+    } catch (const cv::Exception& e) {
+        return fail(Errc::Corrupt, std::string("rig file: OpenCV: ") + e.what());
+    }
 }
 
 Status save(const Rig& rig, const std::filesystem::path& path) {

@@ -63,7 +63,7 @@ Status validateVariant(const rig::Rig& rig, const rig::Variant& v, std::size_t v
     return {};
 }
 
-VariantOrder makeOrder(const rig::Rig& rig, const rig::View& view, const rig::Variant& v) {
+Result<VariantOrder> makeOrder(const rig::Rig& rig, const rig::View& view, const rig::Variant& v) {
     using retarget::Group;
     const rig::Mesh& m = v.mesh;
     const std::size_t nF = m.triangles.size();
@@ -119,6 +119,23 @@ VariantOrder makeOrder(const rig::Rig& rig, const rig::View& view, const rig::Va
     const auto cellOf = [&](double value, double o0, int n) {
         return std::clamp(static_cast<int>(std::floor((value - o0) / g.cell)), 0, n - 1);
     };
+    // A planar mesh puts each triangle in a few cells (the cell is about 1.5 triangles wide). A
+    // damaged rig of overlapping triangles could ask for nF x 512 x 512 entries: it is refused.
+    const std::uint64_t maxEntries = 64 * std::uint64_t{nF} + 4096;
+    std::uint64_t entries = 0;
+    for (std::uint32_t t = 0; t < nF && entries <= maxEntries; ++t) {
+        const auto& tri = m.triangles[t];
+        glm::dvec2 a = m.rest[tri[0]], b = a;
+        for (int k = 1; k < 3; ++k) {
+            a = glm::min(a, m.rest[tri[static_cast<std::size_t>(k)]]);
+            b = glm::max(b, m.rest[tri[static_cast<std::size_t>(k)]]);
+        }
+        entries += std::uint64_t(cellOf(b.y, lo.y, g.rows) - cellOf(a.y, lo.y, g.rows) + 1) *
+                   std::uint64_t(cellOf(b.x, lo.x, g.cols) - cellOf(a.x, lo.x, g.cols) + 1);
+    }
+    if (entries > maxEntries) {
+        return fail(Errc::Corrupt, "a mesh's triangles overlap (not a planar mesh)");
+    }
     std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(g.cols * g.rows));
     for (std::uint32_t t = 0; t < nF; ++t) {
         const auto& tri = m.triangles[t];
@@ -223,7 +240,13 @@ Result<CharacterModel> CharacterModel::create(const rig::Rig& rig) {
             model.maxVertices_ = std::max(model.maxVertices_, v.mesh.rest.size());
             model.maxTriangles_ = std::max(model.maxTriangles_, v.mesh.triangles.size());
             model.maxHandles_ = std::max(model.maxHandles_, v.handleVertices.size());
-            model.orders_[vi].push_back(makeOrder(rig, view, v));
+            auto order = makeOrder(rig, view, v);
+            if (!order) {
+                return fail(order.error().code, std::string(vi == 0 ? "left" : "right") +
+                                                    " view, variant " + std::to_string(i) + ": " +
+                                                    order.error().message);
+            }
+            model.orders_[vi].push_back(std::move(*order));
         }
         for (std::size_t k = 0; k < view.parts.size(); ++k) {
             const rig::PartLayer& p = view.parts[k];
