@@ -61,6 +61,19 @@ TEST(Edit, MoveJointOutsideTheFigureIsRefusedAndChangesNothing) {
     EXPECT_FALSE(h.canUndo());
 }
 
+TEST(Edit, AJointDraggedOntoItsParentIsRefused) {
+    // A hand on its elbow leaves the forearm no length, so no direction to show (spec 3.5).
+    EditHistory h(makeFigure());
+    const glm::dvec2 elbow = joint(h.current(), Joint::LeftElbow);
+    const auto ok = h.moveJoint(Joint::LeftHand, elbow + glm::dvec2(0.4, 0.0));
+    ASSERT_FALSE(ok);
+    EXPECT_NE(ok.error().message.find("left_hand: it is on left_elbow"), std::string::npos)
+        << ok.error().message;
+    EXPECT_FALSE(h.canUndo());
+    // One pixel away is a bone.
+    EXPECT_TRUE(h.moveJoint(Joint::LeftHand, elbow + glm::dvec2(1.0, 0.0)));
+}
+
 TEST(Edit, RootAndHipMoveTogether) {
     EditHistory h(makeFigure());
     ASSERT_TRUE(h.moveJoint(Joint::Hip, {102.0, 175.0}));

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include <glm/geometric.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <puppet/annotation/Document.hpp>
@@ -183,6 +184,20 @@ Status validate(const Annotation& a) {
                                                " px outside the figure mask (tolerance " +
                                                std::to_string(static_cast<int>(tol)) + " px)");
             }
+        }
+    }
+
+    // A driven bone needs a length to show a direction (spec 3.5); a joint dragged onto its
+    // parent would give a rig that cannot be played.
+    for (Joint j : kDrivenBones) {
+        const auto c = static_cast<std::size_t>(index(j));
+        const auto p = static_cast<std::size_t>(kJointParent[c]);
+        if (glm::length(a.joints[c] - a.joints[p]) < kMinBonePx) {
+            return fail(Errc::Corrupt, "joint " + std::string(name(j)) + ": it is on " +
+                                           std::string(kJointNames[p]) +
+                                           " (a bone must be at least " +
+                                           std::to_string(static_cast<int>(kMinBonePx)) +
+                                           " px long)");
         }
     }
 

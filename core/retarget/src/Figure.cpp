@@ -58,9 +58,7 @@ Result<FigureView> makeView(const ViewSpec& spec, const char* which) {
         v.boneLength[ju] = glm::length(spec.rest[ju] - spec.rest[p]);
     }
     // Driven bones (spec 3.5) need a direction to show.
-    for (Joint j :
-         {Joint::Torso, Joint::Neck, Joint::LeftElbow, Joint::LeftHand, Joint::RightElbow,
-          Joint::RightHand, Joint::LeftKnee, Joint::LeftFoot, Joint::RightKnee, Joint::RightFoot}) {
+    for (Joint j : kDrivenBones) {
         if (!(v.boneLength[static_cast<std::size_t>(j)] > 1e-9)) {
             return fail(Errc::InvalidArgument,
                         where + "the bone ending at " + std::string(name(j)) + " has length 0");

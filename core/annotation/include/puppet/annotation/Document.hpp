@@ -27,6 +27,8 @@ inline constexpr int kMaxSegments = 64;
 inline constexpr int kMaxSegmentId = 32767;  // the rig keeps a triangle's segment in 16 bits
 inline constexpr int kMaxParts = 256;
 inline constexpr std::size_t kMaxLabelLength = 64;
+// The shortest drawn bone the pose can drive (px): a joint closer to its parent is refused.
+inline constexpr double kMinBonePx = 1.0;
 
 // How far a joint may lie outside the figure mask (drawing px): max(4 px, 3% of the mask's
 // height). Thin limbs drawn with one pencil line put joints on the line's edge.

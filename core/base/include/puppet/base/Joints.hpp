@@ -52,6 +52,13 @@ constexpr std::optional<Joint> parent(Joint j) {
 }
 std::optional<Joint> jointFromName(std::string_view name);
 
+// The bones the pose drives (spec 3.5), by their distal joint: each needs a drawn length to
+// show a direction. The others (root to hip, hip to shoulders and hips) only carry the trunk.
+inline constexpr std::array<Joint, 10> kDrivenBones = {
+    Joint::Torso,      Joint::Neck,     Joint::LeftElbow, Joint::LeftHand,  Joint::RightElbow,
+    Joint::RightHand,  Joint::LeftKnee, Joint::LeftFoot,  Joint::RightKnee, Joint::RightFoot,
+};
+
 // A direction a silhouette segment, part region or foot faces on the page; also the two views.
 enum class Dir : std::uint8_t { None, Left, Right };
 
