@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <linux/videodev2.h>
 #include <optional>
@@ -391,6 +392,78 @@ TEST_F(V4l2Camera_Fake, StartFailureIsReportedAndLeavesNothingBehind) {
     EXPECT_EQ(loop_.watchCount(), 0u);
     EXPECT_TRUE(cam.connected());
     ASSERT_TRUE(cam.startPreview());  // the next try works
+    ASSERT_TRUE(frame());
+    EXPECT_EQ(frames_.size(), 1u);
+}
+
+TEST_F(V4l2Camera_Fake, PreviewThatDoesNotStartIsTriedAgain) {
+    auto& cam = open();
+    device_->failNextIoctl(VIDIOC_STREAMON, ENOSPC);
+    ASSERT_FALSE(cam.startPreview());
+    ASSERT_EQ(kinds(), std::vector<DeviceEventKind>{DeviceEventKind::Error});
+    EXPECT_NE(events_[0].message.find("trying again every 1000 ms"), std::string::npos)
+        << events_[0].message;
+    EXPECT_TRUE(cam.previewWanted());
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1100ms));  // nobody asks again: the driver does
+    EXPECT_TRUE(device_->streaming());
+    ASSERT_TRUE(frame());
+    EXPECT_EQ(frames_.size(), 1u);
+    EXPECT_EQ(events_.size(), 1u);
+}
+
+TEST_F(V4l2Camera_Fake, StreamRestartFailingAfterATimeoutIsRetriedAndReportedOnce) {
+    auto& cam = open();
+    ASSERT_TRUE(cam.startPreview());
+    ASSERT_TRUE(frame());
+    device_->failNextIoctl(VIDIOC_STREAMON, ENOSPC);  // not "gone": the device stays open
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 2100ms));  // the camera hangs; the restart fails
+    ASSERT_EQ(kinds(),
+              (std::vector<DeviceEventKind>{DeviceEventKind::Timeout, DeviceEventKind::Error}));
+    EXPECT_NE(events_[1].message.find("VIDIOC_STREAMON"), std::string::npos);
+    EXPECT_TRUE(cam.connected());
+    EXPECT_FALSE(device_->streaming());
+    device_->failNextIoctl(VIDIOC_STREAMON, ENOSPC);
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1000ms));  // the first retry fails too: logged only
+    EXPECT_FALSE(device_->streaming());
+    EXPECT_EQ(events_.size(), 2u);
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1000ms));  // the second works
+    EXPECT_TRUE(device_->streaming());
+    EXPECT_EQ(cam.activeMode(), cam.previewMode());
+    ASSERT_TRUE(frame());
+    EXPECT_EQ(frames_.size(), 2u);
+    EXPECT_EQ(events_.size(), 2u);
+    EXPECT_EQ(cam.stats().reconnects, 0u);  // retried in place, never closed
+}
+
+TEST_F(V4l2Camera_Fake, PreviewThatDoesNotComeBackAfterAStillIsRetried) {
+    config_.stillSkipFrames = 0;
+    auto& cam = open();
+    ASSERT_TRUE(cam.startPreview());
+    std::optional<Result<Frame>> still;
+    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) { still = std::move(r); }));
+    device_->failNextIoctl(VIDIOC_STREAMON, ENOSPC);  // the preview's, after the still
+    ASSERT_TRUE(frame());
+    ASSERT_TRUE(still && *still);
+    EXPECT_FALSE(device_->streaming());
+    ASSERT_EQ(kinds(), std::vector<DeviceEventKind>{DeviceEventKind::Error});
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1100ms));
+    EXPECT_TRUE(device_->streaming());
+    EXPECT_EQ(cam.activeMode(), cam.previewMode());
+}
+
+TEST_F(V4l2Camera_Fake, StillThatDoesNotStartLeavesThePreviewRetried) {
+    auto& cam = open();
+    ASSERT_TRUE(cam.startPreview());
+    device_->failNextIoctl(VIDIOC_S_FMT, EBUSY);      // the still mode
+    device_->failNextIoctl(VIDIOC_STREAMON, ENOSPC);  // then the preview's restart
+    auto s = cam.captureStill([](Result<Frame>) { ADD_FAILURE() << "no still was started"; });
+    ASSERT_FALSE(s);
+    EXPECT_NE(s.error().message.find("VIDIOC_S_FMT"), std::string::npos);
+    ASSERT_EQ(kinds(), std::vector<DeviceEventKind>{DeviceEventKind::Error});
+    EXPECT_NE(events_[0].message.find("VIDIOC_STREAMON"), std::string::npos);
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1100ms));
+    EXPECT_TRUE(device_->streaming());
+    EXPECT_EQ(cam.activeMode(), cam.previewMode());
     ASSERT_TRUE(frame());
     EXPECT_EQ(frames_.size(), 1u);
 }

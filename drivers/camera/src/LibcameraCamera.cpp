@@ -1,9 +1,12 @@
 #include <algorithm>
+#include <cstdint>
 #include <map>
 #include <mutex>
+#include <poll.h>
 #include <stdexcept>
 #include <sys/mman.h>
 #include <utility>
+#include <vector>
 
 #include <libcamera/camera.h>
 #include <libcamera/camera_manager.h>
@@ -14,6 +17,7 @@
 #include <libcamera/stream.h>
 
 #include <puppet/base/Log.hpp>
+#include <puppet/drivers/EventFd.hpp>
 #include <puppet/drivers/FrameDecode.hpp>
 #include <puppet/drivers/LibcameraCamera.hpp>
 
@@ -76,19 +80,25 @@ struct Mapping {
 
 struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Impl> {
     Impl(EventLoop& l, LibcameraConfig c, LibcameraCamera& o)
-        : loop(l), config(std::move(c)), owner(o), stillTimer(l, [this] { onStillTimeout(); }) {}
+        : loop(l),
+          config(std::move(c)),
+          owner(o),
+          stillTimer(l, [this] { onStillTimeout(); }),
+          completedWatch(l, completedWake.fd(), POLLIN, [this](short) { drainCompleted(); }) {}
     ~Impl() { teardown(); }
 
     void setup();
     void teardown();
     Status start();
     void stop();
+    bool rearm(libcamera::Request* r);
     void queue(libcamera::Request* r);
     // libcamera's thread:
     void requestComplete(libcamera::Request* r);
     void cameraRemoved(std::shared_ptr<libcamera::Camera> c);
     void cameraAdded(std::shared_ptr<libcamera::Camera> c);
     // The loop's thread:
+    void drainCompleted();
     void process(libcamera::Request* r);
     void onStillTimeout();
     void finishStill(Result<Frame> r);
@@ -117,6 +127,16 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
     StillHandler pendingStill;
     cv::Mat bgr;
     Timer stillTimer;
+    // Completed requests, from libcamera's thread to the loop without allocating per frame: a
+    // ring sized in setup() (a request completes once per queueing and is requeued only after
+    // the loop took it) and one eventfd wake-up. Guarded by completedMutex.
+    std::mutex completedMutex;
+    std::vector<libcamera::Request*> completed;
+    std::size_t completedHead = 0;
+    std::size_t completedCount = 0;
+    std::uint64_t completedOverflow = 0;
+    EventFd completedWake;
+    FdWatch completedWatch;
 };
 
 void LibcameraCamera::Impl::setup() {
@@ -210,15 +230,27 @@ void LibcameraCamera::Impl::setup() {
         }
         requests.push_back(std::move(r));
     }
+    {
+        std::lock_guard lock(completedMutex);
+        completed.assign(2 * requests.size(), nullptr);  // headroom for late completions
+        completedHead = completedCount = 0;
+    }
     camera->requestCompleted.connect(this, &Impl::requestComplete);
     log::info(kComponent,
               "libcamera " + id + ": preview " + vf.toString() + ", still " + st.toString());
 }
 
 void LibcameraCamera::Impl::teardown() {
+    // stop() first: libcamera then cancels every queued request before the requests and their
+    // buffers go. (libcamera forces a removed camera out of Running, so there it does nothing; a
+    // completion that still reaches the ring is dropped by drainCompleted(), not dereferenced.)
     stop();
     if (camera) {
         camera->requestCompleted.disconnect(this);
+    }
+    {
+        std::lock_guard lock(completedMutex);
+        completedCount = 0;
     }
     requests.clear();
     mappings.clear();
@@ -243,6 +275,13 @@ Status LibcameraCamera::Impl::start() {
     }
     running = true;
     for (auto& r : requests) {
+        // Cancelled by the last stop() (or completed while stopping): libcamera refuses a
+        // request that was not reused.
+        if (!rearm(r.get())) {
+            owner.report(DeviceEventKind::Error, "camera " + id + ": a request cannot be reused",
+                         loop.now());
+            continue;
+        }
         queue(r.get());
     }
     return {};
@@ -254,6 +293,21 @@ void LibcameraCamera::Impl::stop() {
         camera->stop();  // completes (cancels) every queued request before returning
     }
     stillOnRequest = false;
+    // What the stopped session completed is stale: start() requeues those requests itself.
+    std::lock_guard lock(completedMutex);
+    completedCount = 0;
+}
+
+bool LibcameraCamera::Impl::rearm(libcamera::Request* r) {
+    if (r->findBuffer(still) == nullptr && r->findBuffer(preview) != nullptr) {
+        r->reuse(libcamera::Request::ReuseBuffers);  // keeps its preview buffer
+        return true;
+    }
+    // Back to the preview buffer alone: the still buffer rides on one request at a time and
+    // queue() adds it to the next one when a still is wanted.
+    r->reuse(libcamera::Request::Default);
+    const auto& buffers = allocator->buffers(preview);
+    return r->cookie() < buffers.size() && r->addBuffer(preview, buffers[r->cookie()].get()) == 0;
 }
 
 void LibcameraCamera::Impl::queue(libcamera::Request* r) {
@@ -274,14 +328,51 @@ void LibcameraCamera::Impl::queue(libcamera::Request* r) {
 }
 
 void LibcameraCamera::Impl::requestComplete(libcamera::Request* r) {
-    // libcamera's thread: hand the request to the loop. The weak pointer makes a completion
-    // that arrives after the camera object is gone a no-op.
-    std::weak_ptr<Impl> self = weak_from_this();
-    loop.post([self, r] {
-        if (auto impl = self.lock()) {
-            impl->process(r);
+    // libcamera's thread: only the pointer is handed over; the loop checks it is still ours
+    // before touching the request.
+    {
+        std::lock_guard lock(completedMutex);
+        if (completedCount == completed.size()) {
+            ++completedOverflow;
+            return;
         }
-    });
+        completed[(completedHead + completedCount) % completed.size()] = r;
+        ++completedCount;
+    }
+    completedWake.signal();
+}
+
+void LibcameraCamera::Impl::drainCompleted() {
+    completedWake.drain();
+    // The frame or still handler may destroy the camera; the Impl stays until this returns.
+    const auto self = shared_from_this();
+    for (;;) {
+        libcamera::Request* r = nullptr;
+        std::uint64_t overflow = 0;
+        {
+            std::lock_guard lock(completedMutex);
+            overflow = std::exchange(completedOverflow, 0);
+            if (completedCount > 0) {
+                r = completed[completedHead];
+                completedHead = (completedHead + 1) % completed.size();
+                --completedCount;
+            }
+        }
+        if (overflow > 0) {
+            owner.report(
+                DeviceEventKind::Error,
+                "camera " + id + ": " + std::to_string(overflow) + " completed requests were lost",
+                loop.now());
+        }
+        if (r == nullptr) {
+            return;
+        }
+        // A request torn down (camera removed) or of another camera is not dereferenced.
+        if (std::any_of(requests.begin(), requests.end(),
+                        [r](const auto& own) { return own.get() == r; })) {
+            process(r);
+        }
+    }
 }
 
 std::span<const std::uint8_t> LibcameraCamera::Impl::bytesOf(libcamera::FrameBuffer* b) {
@@ -342,9 +433,7 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         stop();
         return;
     }
-    r->reuse(libcamera::Request::Default);
-    const auto& buffers = allocator->buffers(preview);
-    if (r->cookie() >= buffers.size() || r->addBuffer(preview, buffers[r->cookie()].get()) < 0) {
+    if (!rearm(r)) {
         owner.report(DeviceEventKind::Error, "camera " + id + ": a request cannot be reused", now);
         return;
     }
@@ -359,7 +448,6 @@ void LibcameraCamera::Impl::cameraRemoved(std::shared_ptr<libcamera::Camera> c) 
         if (!impl || !impl->camera || removed != impl->id) {
             return;
         }
-        impl->running = false;  // its requests are gone with it
         impl->teardown();
         impl->owner.report(
             DeviceEventKind::Disconnected,

@@ -483,6 +483,9 @@ Status V4l2Camera::startStream(Stream which) {
     watch_ = std::make_unique<FdWatch>(loop_, fd_.get(), POLLIN,
                                        [this](short revents) { onReadable(revents); });
     frameTimer_.start(config_.frameTimeout);
+    if (which == Stream::Preview) {
+        previewRetrying_ = false;
+    }
     return {};
 }
 
@@ -514,6 +517,7 @@ void V4l2Camera::closeDevice() {
 void V4l2Camera::lost(const std::string& why) {
     closeDevice();
     stillTimer_.stop();
+    previewRetrying_ = false;  // after a reconnect, a failing preview is news again
     // Reported first, as the other cameras do: whoever waits for the still then knows why.
     report(DeviceEventKind::Disconnected,
            "camera '" + card_ + "' at " + path_ + " lost (" + why +
@@ -529,7 +533,37 @@ void V4l2Camera::lost(const std::string& why) {
     }
 }
 
+void V4l2Camera::previewFailed(const Error& e) {
+    if (e.code == Errc::DeviceError) {
+        lost(e.message);
+        return;
+    }
+    // Not gone (EBUSY, ENOSPC for USB bandwidth, a format the driver swapped): the device stays
+    // open and the reconnect timer tries the preview again. Reported once, retries only logged.
+    if (previewRetrying_) {
+        log::debug(kComponent, "preview still does not start: " + e.message);
+    } else {
+        report(
+            DeviceEventKind::Error,
+            "preview: " + e.message + "; trying again every " +
+                std::to_string(static_cast<long long>(toMilliseconds(config_.reconnectInterval))) +
+                " ms",
+            loop_.now());
+    }
+    previewRetrying_ = true;
+    reconnectTimer_.start(config_.reconnectInterval);
+}
+
 void V4l2Camera::tryReconnect() {
+    if (connected()) {
+        // Armed by previewFailed(): the device is here but its preview did not start.
+        if (wantPreview_ && stream_ == Stream::None) {
+            if (auto s = startStream(Stream::Preview); !s) {
+                previewFailed(s.error());
+            }
+        }
+        return;
+    }
     if (auto s = openDevice(); !s) {
         log::debug(kComponent, s.error().message);
         reconnectTimer_.start(config_.reconnectInterval);
@@ -540,11 +574,7 @@ void V4l2Camera::tryReconnect() {
     report(DeviceEventKind::Reconnected, "camera '" + card_ + "' is back at " + path_, loop_.now());
     if (wantPreview_) {
         if (auto s = startStream(Stream::Preview); !s) {
-            if (s.error().code == Errc::DeviceError) {
-                lost(s.error().message);
-            } else {
-                report(DeviceEventKind::Error, "preview: " + s.error().message, loop_.now());
-            }
+            previewFailed(s.error());
         }
     }
 }
@@ -558,15 +588,11 @@ void V4l2Camera::finishStill(Result<Frame> result) {
     }
     if (wantPreview_ && stream_ == Stream::None && connected()) {
         if (auto s = startStream(Stream::Preview); !s) {
-            if (s.error().code == Errc::DeviceError) {
-                if (done) {
-                    done(std::move(result));
-                    done = nullptr;
-                }
-                lost(s.error().message);
-            } else {
-                report(DeviceEventKind::Error, "preview: " + s.error().message, loop_.now());
+            if (s.error().code == Errc::DeviceError && done) {
+                done(std::move(result));  // the still we have goes out before the camera is lost
+                done = nullptr;
             }
+            previewFailed(s.error());
         }
     }
     if (done) {
@@ -671,10 +697,10 @@ void V4l2Camera::onFrameTimeout() {
     const Stream which = stream_;
     stopStream();
     if (auto s = startStream(which); !s) {
-        if (s.error().code == Errc::DeviceError) {
-            lost(s.error().message);
+        if (which == Stream::Still && s.error().code != Errc::DeviceError) {
+            finishStill(tl::unexpected(s.error()));  // no still now; the preview comes back
         } else {
-            report(DeviceEventKind::Error, s.error().message, loop_.now());
+            previewFailed(s.error());
         }
     }
 }
@@ -696,9 +722,7 @@ Status V4l2Camera::startPreview() {
         return {};  // already streaming, or taking a still (the preview follows)
     }
     if (auto s = startStream(Stream::Preview); !s) {
-        if (s.error().code == Errc::DeviceError) {
-            lost(s.error().message);
-        }
+        previewFailed(s.error());
         return s;
     }
     return {};
@@ -706,6 +730,7 @@ Status V4l2Camera::startPreview() {
 
 void V4l2Camera::stopPreview() {
     wantPreview_ = false;
+    previewRetrying_ = false;
     if (stream_ == Stream::Preview && !pendingStill_) {
         stopStream();
     }
@@ -732,7 +757,9 @@ Status V4l2Camera::captureStill(StillHandler done) {
         if (s.error().code == Errc::DeviceError) {
             lost(s.error().message);
         } else if (wantPreview_) {
-            (void)startStream(Stream::Preview);
+            if (auto p = startStream(Stream::Preview); !p) {
+                previewFailed(p.error());
+            }
         }
         return s;
     }

@@ -4,7 +4,8 @@
 // PUPPET_HAVE_LIBCAMERA). One configuration with a Viewfinder stream (the preview) and a
 // StillCapture stream (full resolution); the still buffer rides on one request when a still is
 // wanted, so the preview never stops. libcamera completes requests on its own thread: each
-// completion is posted to the loop (an eventfd wake-up) and handled there. A removed camera is
+// completion goes into a fixed ring and an eventfd wakes the loop, which handles it there (no
+// allocation per frame; a request that is no longer ours is never touched). A removed camera is
 // reported (Disconnected) and set up again when libcamera sees it return. libcamera stays inside
 // LibcameraCamera.cpp.
 

@@ -10,7 +10,9 @@
 // A still switches to the still mode, drops stillSkipFrames frames, keeps one, and goes back to
 // the preview mode. No frame for frameTimeout restarts the stream (Timeout); repeated timeouts,
 // ENODEV or POLLERR close the device (Disconnected) and it is looked for again every
-// reconnectInterval, by bus then card name (Reconnected); the preview resumes by itself.
+// reconnectInterval, by bus then card name (Reconnected); the preview resumes by itself. A wanted
+// preview that does not start for another reason (EBUSY, no USB bandwidth) is reported (Error)
+// and tried again every reconnectInterval.
 
 #include <cstdint>
 #include <memory>
@@ -136,6 +138,7 @@ private:
     void stopStream();
     void closeDevice();
     void lost(const std::string& why);
+    void previewFailed(const Error& e);
     void onReadable(short revents);
     void onFrameTimeout();
     void onStillTimeout();
@@ -159,6 +162,7 @@ private:
     Timer stillTimer_;
     Timer reconnectTimer_;
     bool wantPreview_ = false;
+    bool previewRetrying_ = false;  // a wanted preview did not start; reconnectTimer_ retries it
     StillHandler pendingStill_;
     int skipLeft_ = 0;
     int timeoutsInRow_ = 0;
