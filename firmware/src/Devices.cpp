@@ -215,21 +215,27 @@ Status ScriptCamera::captureStill(drivers::StillHandler done) {
             } catch (const std::exception&) {
                 bgr.release();
             }
-            l->post([this, bgr, seq, done = std::move(done), alive, busy]() mutable {
+            // post() allocates its task; should even that fail, the flag is cleared here and
+            // the kiosk's own still timeout answers the child.
+            try {
+                l->post([this, bgr, seq, done = std::move(done), alive, busy]() mutable {
+                    busy->store(false);
+                    auto a = alive.lock();
+                    if (!a || !*a) {
+                        return;
+                    }
+                    stillPending_ = false;
+                    if (!plugged_) {
+                        done(fail(Errc::DeviceError, "the camera went away (unplugged)"));
+                    } else if (bgr.empty()) {
+                        done(fail(Errc::Corrupt, "the still did not decode"));
+                    } else {
+                        done(drivers::Frame{bgr, loop_.now(), seq});
+                    }
+                });
+            } catch (const std::exception&) {
                 busy->store(false);
-                auto a = alive.lock();
-                if (!a || !*a) {
-                    return;
-                }
-                stillPending_ = false;
-                if (!plugged_) {
-                    done(fail(Errc::DeviceError, "the camera went away (unplugged)"));
-                } else if (bgr.empty()) {
-                    done(fail(Errc::Corrupt, "the still did not decode"));
-                } else {
-                    done(drivers::Frame{bgr, loop_.now(), seq});
-                }
-            });
+            }
         });
     return {};
 }
@@ -410,8 +416,21 @@ void openDisplayDevice(Devices& d, const BoardConfig& board) {
     openDisplayFor(d, board);
 }
 
+Result<display::Frame> ScriptDisplay::beginFrame() {
+    if (failing_) {
+        return fail(Errc::DeviceError, "the display does not take frames (scripted fault)");
+    }
+    return inner_->beginFrame();
+}
+
 void openOtherDevices(drivers::EventLoop& loop, Devices& d, const BoardConfig& board,
                       const Script* script) {
+    // A script can make the display fail (its "display fail|ok" lines).
+    if (script != nullptr && d.display) {
+        auto sd = std::make_unique<ScriptDisplay>(std::move(d.display));
+        d.scriptDisplay = sd.get();
+        d.display = std::move(sd);
+    }
     // Buttons.
     const drivers::ButtonTiming timing{std::chrono::milliseconds(board.buttons.debounceMs),
                                        std::chrono::milliseconds(board.buttons.longPressMs)};

@@ -553,6 +553,11 @@ void Kiosk::Impl::runScriptEvent(const ScriptEvent& e) {
             return;
         case ScriptDevice::Button:
             return;  // replayed by the scripted buttons
+        case ScriptDevice::Display:
+            if (dev.scriptDisplay != nullptr) {
+                dev.scriptDisplay->setFailing(e.action == "fail");
+            }
+            return;
         case ScriptDevice::Touch: {
             if (!dev.fakeTouch) {
                 log::warning("script", where + ": the touchscreen is not the simulated one");
@@ -670,17 +675,24 @@ void Kiosk::Impl::runSimulated() {
 
 int Kiosk::Impl::run() {
     start();
-    if (opt.simulatedTime) {
-        runSimulated();
-    } else {
-        while (running && !loop->stopRequested()) {
-            auto r = loop->runOnce(milliseconds(500));
-            if (!r) {
-                log::error("kiosk", "event loop: " + r.error().message);
-                exitCode = kExitStartFailed;
-                break;
+    // Nothing in the loop throws by design; should a bug throw, the gallery write in progress
+    // still finishes below, the log says what it was, and systemd restarts the kiosk.
+    try {
+        if (opt.simulatedTime) {
+            runSimulated();
+        } else {
+            while (running && !loop->stopRequested()) {
+                auto r = loop->runOnce(milliseconds(500));
+                if (!r) {
+                    log::error("kiosk", "event loop: " + r.error().message);
+                    exitCode = kExitStartFailed;
+                    break;
+                }
             }
         }
+    } catch (const std::exception& e) {
+        log::error("kiosk", std::string("stopped by an unexpected error: ") + e.what());
+        exitCode = kExitInternal;
     }
     // A clean stop: the gallery write in progress finishes, so nothing is half-saved.
     worker->drain();
@@ -1506,8 +1518,9 @@ void Kiosk::Impl::frame() {
         return;
     }
     auto f = dev.display->beginFrame();
+    bool shown = false;
     if (!f) {
-        log::error("display", "frame: " + f.error().message);
+        displayFailed("frame: " + f.error().message);
     } else {
         if (f->drawable && !renderer && !rendererFailed) {
             render::RendererOptions ro;
@@ -1526,8 +1539,13 @@ void Kiosk::Impl::frame() {
             log::error("kiosk", "draw: " + st.error().message);
         }
         if (auto st = dev.display->present(); !st) {
-            log::error("display", "present: " + st.error().message);
+            displayFailed("present: " + st.error().message);
+        } else {
+            shown = true;
         }
+    }
+    if (shown) {
+        displayWorked();
     }
     ++frameNo;
     if (pendingShowEvent && state == State::Show) {
@@ -1553,7 +1571,9 @@ void Kiosk::Impl::frame() {
                          static_cast<long long>(ms()));
         }
     }
-    service->feed(now());
+    if (displayFailures == 0 || now() - displayFailingSince < kDisplayGiveUp) {
+        service->feed(now());
+    }
     if (opt.maxFrames > 0 && frameNo >= opt.maxFrames) {
         stop(kExitClean, "frame limit " + std::to_string(opt.maxFrames));
         return;
@@ -1564,6 +1584,33 @@ void Kiosk::Impl::frame() {
         nextFrameAt = now() + framePeriod / 4;
     }
     frameTimer->startAt(nextFrameAt);
+}
+
+void Kiosk::Impl::displayFailed(const std::string& what) {
+    const Instant t = now();
+    if (displayFailures++ == 0) {
+        displayFailingSince = displayLoggedAt = t;
+        log::error("display", what);
+        return;
+    }
+    if (t - displayLoggedAt >= std::chrono::seconds(10)) {
+        displayLoggedAt = t;
+        const auto s = std::chrono::duration_cast<std::chrono::seconds>(t - displayFailingSince);
+        log::error("display", what + " (" + std::to_string(displayFailures) + " frames in " +
+                                  std::to_string(s.count()) + " s" +
+                                  (t - displayFailingSince >= kDisplayGiveUp
+                                       ? "; the watchdog is no longer fed: systemd restarts"
+                                       : "") +
+                                  ")");
+    }
+}
+
+void Kiosk::Impl::displayWorked() {
+    if (displayFailures > 0) {
+        log::info("display", "frames are shown again after " + std::to_string(displayFailures) +
+                                 " that failed");
+        displayFailures = 0;
+    }
 }
 
 // --- the public face -------------------------------------------------------------------------

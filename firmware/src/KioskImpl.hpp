@@ -294,6 +294,14 @@ struct Kiosk::Impl {
     bool comboArmed = false;
     Duration framePeriod{};
     Instant nextFrameAt{};
+    // A display that fails every frame (DRM master lost, flips timing out): logged when it
+    // starts, every 10 s while it lasts and when it ends; after kDisplayGiveUp the watchdog is
+    // no longer fed, so systemd restarts the kiosk and it opens the display afresh.
+    static constexpr Duration kDisplayGiveUp = std::chrono::seconds(10);
+    void displayFailed(const std::string& what);
+    void displayWorked();
+    std::uint64_t displayFailures = 0;  // frames in a row
+    Instant displayFailingSince{}, displayLoggedAt{};
 };
 
 }  // namespace puppet::firmware

@@ -187,7 +187,12 @@ void Recorder::run() {
         const display::Image& img = pool_[job.first];
         char name[32];
         std::snprintf(name, sizeof name, "%05llu.png", static_cast<unsigned long long>(job.second));
-        const bool ok = job.second > 0 && writePng(frames_ / name, img, rows, packed, file);
+        bool ok = false;
+        try {  // out of memory for a frame loses that frame, not the kiosk
+            ok = job.second > 0 && writePng(frames_ / name, img, rows, packed, file);
+        } catch (const std::exception& e) {
+            log::warning("recorder", std::string("frame ") + name + ": " + e.what());
+        }
         {
             const std::lock_guard lock(mutex_);
             if (ok) {

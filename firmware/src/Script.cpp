@@ -132,6 +132,12 @@ Result<Script> parseScript(std::string_view text, const std::filesystem::path& b
                     return fail(Errc::ParseError, where + "touch coordinates must not be negative");
                 }
             }
+        } else if (dev == "display") {
+            e.device = ScriptDevice::Display;
+            e.action = std::string(act);
+            if ((act != "fail" && act != "ok") || w.size() != 3) {
+                return fail(Errc::ParseError, where + "expected \"display fail|ok\"");
+            }
         } else if (dev == "power") {
             e.device = ScriptDevice::Power;
             e.action = std::string(act);
@@ -151,8 +157,9 @@ Result<Script> parseScript(std::string_view text, const std::filesystem::path& b
                 return fail(Errc::ParseError, where + "\"quit\" takes no arguments");
             }
         } else {
-            return fail(Errc::ParseError, where + "device \"" + std::string(dev) +
-                                              "\" is not camera, button, touch, power or quit");
+            return fail(Errc::ParseError,
+                        where + "device \"" + std::string(dev) +
+                            "\" is not camera, button, touch, display, power or quit");
         }
         script.events.push_back(std::move(e));
         if (nl == text.size()) {

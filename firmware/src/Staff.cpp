@@ -89,21 +89,31 @@ void Kiosk::Impl::saveTouchCorrection() {
     for (double v : touchCorrection) {
         text << v << "\n";
     }
-    const std::string t = text.str();
-    std::unique_ptr<drivers::FileSystem> posix;
-    drivers::FileSystem* fs = dev.galleryFs.get();
-    if (fs == nullptr) {
-        posix = drivers::makePosixFileSystem();
-        fs = posix.get();
-    }
-    const auto r = drivers::writeFileAtomically(
-        *fs, file.parent_path().string(), file.filename().string(), ".tmp-touch-correction",
-        std::span(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()));
-    if (!r) {
-        log::error("touch", "cannot save the calibration to " + file.string() + ": " +
-                                std::strerror(r.error()));
-        note("the touch calibration is used until a restart; it could not be saved");
-    }
+    // Written by the worker, like every gallery write: the file system object is not shared
+    // between threads, and the frame loop does not wait for two fsyncs. A clean stop drains it.
+    worker->submit(
+        [this, file, t = text.str(), l = loop.get()] {
+            std::unique_ptr<drivers::FileSystem> posix;
+            drivers::FileSystem* fs = dev.galleryFs.get();
+            if (fs == nullptr) {
+                posix = drivers::makePosixFileSystem();
+                fs = posix.get();
+            }
+            const auto r = drivers::writeFileAtomically(
+                *fs, file.parent_path().string(), file.filename().string(), ".tmp-touch-correction",
+                std::span(reinterpret_cast<const std::uint8_t*>(t.data()), t.size()));
+            if (!r) {
+                const std::string why = std::strerror(r.error());
+                l->post([this, file, why] {
+                    log::error("touch",
+                               "cannot save the calibration to " + file.string() + ": " + why);
+                    note("the touch calibration is used until a restart; it could not be saved");
+                });
+            }
+        },
+        [file](const std::string& what) {
+            log::error("touch", "saving the calibration to " + file.string() + " threw: " + what);
+        });
 }
 
 void Kiosk::Impl::renderStaffText() {

@@ -723,6 +723,31 @@ TEST(KioskSession, AServiceManagerThatNeverReadsCannotStallTheLoop) {
 #endif
 }
 
+TEST(KioskSession, ADisplayThatFailsEveryFrameIsLoggedSparinglyAndStopsTheWatchdog) {
+    // 12 s of frames that cannot begin (a lost DRM master): the log says so when it starts and
+    // every 10 s, not 60 times a second; after 10 s the watchdog is no longer fed (systemd then
+    // restarts the kiosk); when frames work again the kiosk says so and carries on.
+    const auto out = freshDir("display-fault");
+    const Session s =
+        runSession("1000 display fail\n13000 display ok\n15000 quit\n", out, framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.log;
+    std::size_t failures = 0;
+    for (std::size_t at = 0; (at = s.log.find("scripted fault", at)) != std::string::npos; ++at) {
+        ++failures;
+    }
+    EXPECT_GE(failures, 2u) << s.log;
+    EXPECT_LE(failures, 3u) << s.log;
+    EXPECT_NE(s.log.find("the watchdog is no longer fed"), std::string::npos) << s.log;
+    EXPECT_NE(s.log.find("frames are shown again after"), std::string::npos) << s.log;
+}
+
+TEST(KioskSession, ADisplayScriptLineNeedsFailOrOk) {
+    const auto out = freshDir("display-bad");
+    const Session s = runSession("10 display flicker\n20 quit\n", out);
+    EXPECT_EQ(s.exitCode, 2);
+    EXPECT_NE(s.log.find("display fail|ok"), std::string::npos) << s.log;
+}
+
 TEST(KioskSession, BadScriptsAndBoardsAreRefusedWithTheReason) {
     const auto out = freshDir("bad");
     const Session s = runSession("10 quit\n5 quit\n", out);

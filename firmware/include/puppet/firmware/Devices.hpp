@@ -140,6 +140,31 @@ private:
     std::uint64_t calls_ = 0;
 };
 
+// The display of a scripted session, with a fault switch: while failing, every frame fails to
+// begin (as a display whose DRM master was taken or whose flips time out); all else is the
+// display's own.
+class ScriptDisplay final : public display::Display {
+public:
+    explicit ScriptDisplay(std::unique_ptr<display::Display> inner) : inner_(std::move(inner)) {}
+    void setFailing(bool failing) { failing_ = failing; }
+
+    std::string_view name() const override { return inner_->name(); }
+    int width() const override { return inner_->width(); }
+    int height() const override { return inner_->height(); }
+    display::Rotation rotation() const override { return inner_->rotation(); }
+    double refreshHz() const override { return inner_->refreshHz(); }
+    Result<display::Frame> beginFrame() override;
+    Status present() override { return inner_->present(); }
+    int pollFd() const override { return inner_->pollFd(); }
+    Status dispatch() override { return inner_->dispatch(); }
+    bool canRead() const override { return inner_->canRead(); }
+    Status read(display::Image& out) override { return inner_->read(out); }
+
+private:
+    std::unique_ptr<display::Display> inner_;
+    bool failing_ = false;
+};
+
 // Everything the kiosk runs on.
 struct Devices {
     std::unique_ptr<display::Display> display;
@@ -158,6 +183,7 @@ struct Devices {
 
     // The simulated board's fakes (null on real boards).
     ScriptCamera* scriptCamera = nullptr;
+    ScriptDisplay* scriptDisplay = nullptr;  // in display, when a script drives the session
     std::unique_ptr<drivers::FakeTouchDevice> fakeTouch;
 };
 

@@ -62,6 +62,7 @@ struct KioskOptions {
 // Exit codes of run().
 inline constexpr int kExitClean = 0;
 inline constexpr int kExitStartFailed = 1;
+inline constexpr int kExitInternal = 70;  // EX_SOFTWARE: a bug stopped the loop (logged)
 
 class Kiosk {
 public:

@@ -9,6 +9,7 @@
 //   <ms> touch tap X Y            display px of the logical screen
 //   <ms> touch drag X1 Y1 X2 Y2
 //   <ms> touch hold X Y MS        a finger held still for MS milliseconds (long press)
+//   <ms> display fail | ok        every frame fails to begin (DRM master lost) / works again
 //   <ms> power cut [N]            the power goes: the process dies at once (with N: after N more
 //                                 file-system calls of the gallery, i.e. in the middle of a write)
 //   <ms> quit                     a clean stop (as SIGTERM)
@@ -24,13 +25,14 @@
 
 namespace puppet::firmware {
 
-enum class ScriptDevice { Camera, Button, Touch, Power, Quit };
+enum class ScriptDevice { Camera, Button, Touch, Display, Power, Quit };
 
 struct ScriptEvent {
     std::int64_t atMs = 0;
     ScriptDevice device = ScriptDevice::Quit;
-    std::string action;           // show, blank, unplug, plug, press, release, tap, drag, hold, cut
-    std::string name;             // the button's name; the image path for camera show
+    std::string
+        action;        // show, blank, unplug, plug, press, release, tap, drag, hold, fail, ok, cut
+    std::string name;  // the button's name; the image path for camera show
     std::vector<double> numbers;  // touch coordinates (and hold time); power cut's N
     int line = 0;                 // 1-based, for messages
 };
