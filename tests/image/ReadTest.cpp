@@ -73,8 +73,40 @@ TEST(Read, BadFilesAreRefusedWithTheReason) {
     const auto garbage = readImage(path);
     ASSERT_FALSE(garbage);
     EXPECT_EQ(garbage.error().code, Errc::BadImage);
-    EXPECT_NE(garbage.error().message.find("cannot decode"), std::string::npos);
+    EXPECT_NE(garbage.error().message.find("not a PNG or JPEG"), std::string::npos)
+        << garbage.error().message;
     std::filesystem::remove(path);
+}
+
+TEST(Read, OnlyFormatsWhoseSizeIsKnownBeforeDecodingAreDecoded) {
+    // A BMP decodes fine in OpenCV, but its size is only known once decoded (an RLE BMP of a
+    // few KB can declare 32000 x 32000 px): it is refused unread, with what to do.
+    const cv::Mat3b img(16, 16, cv::Vec3b(10, 20, 30));
+    const auto write = [](const std::filesystem::path& p, const std::vector<std::uint8_t>& b) {
+        std::ofstream(p, std::ios::binary)
+            .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+    };
+    std::vector<std::uint8_t> bmp;
+    ASSERT_TRUE(cv::imencode(".bmp", img, bmp));
+    const auto bmpPath = temp("drawing.bmp");
+    write(bmpPath, bmp);
+    const auto r = readImage(bmpPath);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, Errc::BadImage);
+    EXPECT_NE(r.error().message.find("convert it"), std::string::npos) << r.error().message;
+    // A JPEG whose markers are damaged (a stray byte after the start of image) is refused too:
+    // libjpeg would decode it, at the size it claims.
+    std::vector<std::uint8_t> jpg;
+    ASSERT_TRUE(cv::imencode(".jpg", img, jpg));
+    jpg.insert(jpg.begin() + 2, 0x00);
+    const auto jpgPath = temp("damaged.jpg");
+    write(jpgPath, jpg);
+    const auto d = readImage(jpgPath);
+    ASSERT_FALSE(d);
+    EXPECT_EQ(d.error().code, Errc::BadImage);
+    EXPECT_NE(d.error().message.find("damaged headers"), std::string::npos) << d.error().message;
+    std::filesystem::remove(bmpPath);
+    std::filesystem::remove(jpgPath);
 }
 
 TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {

@@ -82,11 +82,20 @@ Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
     if (!bytes) {
         return tl::unexpected(bytes.error());
     }
-    if (const auto size = encodedImageSize(*bytes); size) {
-        if (auto st = checkSide(path, size->width, size->height, limits.maxSide); !st) {
-            return tl::unexpected(st.error());
+    // The size is checked before anything is decoded, so only formats whose header we read are
+    // decoded: a few-KB BMP or TIFF can declare 32000 x 32000 px, and libjpeg decodes some
+    // JPEGs whose headers we find damaged, at whatever size they claim.
+    const auto size = encodedImageSize(*bytes);
+    if (!size) {
+        if (size.error().code == Errc::Unsupported) {
+            return fail(Errc::BadImage,
+                        path.string() + ": not a PNG or JPEG image (convert it to one of those)");
         }
-    }  // damaged headers are the decoder's to report; other formats are checked below
+        return fail(Errc::BadImage, path.string() + ": " + size.error().message);
+    }
+    if (auto st = checkSide(path, size->width, size->height, limits.maxSide); !st) {
+        return tl::unexpected(st.error());
+    }
     cv::Mat img;
     try {
         img = cv::imdecode(*bytes, flags);

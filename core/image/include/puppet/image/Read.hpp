@@ -22,14 +22,14 @@ struct DecodeLimits {
 
 // The file decoded by OpenCV with the given cv::IMREAD_ flags. It is refused before decoding
 // when it is larger than maxFileBytes or its PNG or JPEG header declares more than maxSide px on
-// a side (a damaged or hostile header would otherwise make the decoder allocate gigabytes);
-// other formats are checked once decoded. Errors: NotFound, IoError, TooLarge, BadImage (not an
-// image OpenCV can decode).
+// a side (a damaged or hostile header would otherwise make the decoder allocate gigabytes).
+// Only PNG and JPEG are read: other formats' sizes are not known before decoding. Errors:
+// NotFound, IoError, TooLarge, BadImage (not a PNG or JPEG, damaged headers, does not decode).
 Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
                                 const DecodeLimits& limits = {});
 
 // 8-bit BGR in the file's displayed orientation. Errors: NotFound (no such file), BadImage (not
-// an image OpenCV can decode, or empty), TooLarge (over kMaxInputSide).
+// a PNG or JPEG that decodes), TooLarge (over kMaxInputSide).
 Result<cv::Mat3b> readImage(const std::filesystem::path& path);
 
 // Any 8- or 16-bit image with 1, 3 or 4 channels as 8-bit BGR; alpha is composited onto white.
