@@ -1,6 +1,6 @@
 # Debian packages through CPack: `cpack --config CPackConfig.cmake` (or `cmake --build . --target
-# package`) in a build folder configured with -DCMAKE_INSTALL_PREFIX=/usr (the cross-aarch64
-# preset does so). Two packages, named after their component groups:
+# package`) in a build folder configured with -DCMAKE_INSTALL_PREFIX=/usr (the release and
+# cross-aarch64 presets do so). Two packages, named after their component groups:
 #   puppet-kiosk  the kiosk: bin/puppet-kiosk, its assets (clips, the demo drawing and its rig),
 #                 the board configs, the systemd unit and the udev rules; postinst creates the
 #                 service's user `paper-puppet` (board/debian/).
