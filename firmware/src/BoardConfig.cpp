@@ -127,7 +127,7 @@ Status checkRotation(int degrees, const std::string& key) {
 }
 
 // Applies a PUPPET_* environment override to a dotted key of the raw JSON.
-void applyOverride(json& root, std::string_view key, const std::string& value) {
+void applyOverride(json& root, std::string_view key, json value) {
     json* node = &root;
     std::size_t start = 0;
     while (true) {
@@ -135,7 +135,7 @@ void applyOverride(json& root, std::string_view key, const std::string& value) {
         const std::string part(
             key.substr(start, dot == std::string_view::npos ? key.size() - start : dot - start));
         if (dot == std::string_view::npos) {
-            (*node)[part] = value;
+            (*node)[part] = std::move(value);
             return;
         }
         if (!node->contains(part) || !(*node)[part].is_object()) {
@@ -144,6 +144,22 @@ void applyOverride(json& root, std::string_view key, const std::string& value) {
         node = &(*node)[part];
         start = dot + 1;
     }
+}
+
+// "v4l2, libcamera" -> ["v4l2", "libcamera"]; blanks around names and empty items are dropped.
+json splitNames(std::string_view text) {
+    json names = json::array();
+    while (!text.empty()) {
+        const std::size_t comma = text.find(',');
+        std::string_view item = text.substr(0, comma);
+        text = comma == std::string_view::npos ? std::string_view() : text.substr(comma + 1);
+        const std::size_t first = item.find_first_not_of(" \t");
+        if (first != std::string_view::npos) {
+            const std::size_t last = item.find_last_not_of(" \t");
+            names.push_back(std::string(item.substr(first, last - first + 1)));
+        }
+    }
+    return names;
 }
 
 Result<std::string> expandPath(const std::string& raw, const std::filesystem::path& folder,
@@ -263,6 +279,17 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     for (const PathOverride& o : kPathOverrides) {
         if (const char* v = std::getenv(std::string(o.env).c_str()); v != nullptr && *v != '\0') {
             applyOverride(root, o.key, v);
+        }
+    }
+    for (const PathOverride& o : kBackendOverrides) {
+        if (const char* v = std::getenv(std::string(o.env).c_str()); v != nullptr && *v != '\0') {
+            json names = splitNames(v);
+            if (names.empty()) {
+                // Else the board's list would be used and the technician's choice ignored.
+                return fail(Errc::ParseError,
+                            std::string(o.env) + "=\"" + v + "\" names no backend (e.g. v4l2)");
+            }
+            applyOverride(root, o.key, std::move(names));
         }
     }
 

@@ -94,7 +94,9 @@ int main(int argc, char** argv) {
     app.add_option("--frames", frames, "stop after N frames");
     app.add_option("--every", every, "write every Nth frame (0: no frames)")
         ->check(CLI::NonNegativeNumber);
-    app.add_option("--log-level", logLevel, "debug, info, warning or error");
+    // Refused when misspelt: "warn" must not quietly log at info.
+    app.add_option("--log-level", logLevel, "debug, info, warning or error")
+        ->check(CLI::IsMember({"debug", "info", "warning", "error"}));
     app.add_option("--pictures", pictures, "write the interface's pictures to DIR and exit");
     app.add_flag("--version", version, "print the version and exit");
     app.add_option("--bake-demo", bake, "PAGE OUT.rig: rig the demo drawing (a build step)")

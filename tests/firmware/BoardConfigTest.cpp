@@ -76,6 +76,32 @@ TEST(BoardConfig, EveryPathHasAnEnvironmentOverride) {
     EXPECT_EQ(cfg->assets, "/opt/assets");
 }
 
+TEST(BoardConfig, CameraBackendFromTheEnvironment) {
+    {
+        // A USB camera on the Pi: V4L2 before the board's libcamera.
+        ScopedEnv e("PUPPET_CAMERA_BACKEND", "v4l2");
+        auto c = loadBoard(puppet::testing::sourceDir() / "board" / "rpi5", vars());
+        ASSERT_TRUE(c) << c.error().message;
+        EXPECT_EQ(c->camera.backends, std::vector<std::string>{"v4l2"});
+    }
+    {
+        ScopedEnv e("PUPPET_CAMERA_BACKEND", " v4l2 ,libcamera,");
+        auto c = parseBoard(R"({"board": "t"})", "/b", vars());
+        ASSERT_TRUE(c) << c.error().message;
+        EXPECT_EQ(c->camera.backends, (std::vector<std::string>{"v4l2", "libcamera"}));
+    }
+    {
+        ScopedEnv e("PUPPET_CAMERA_BACKEND", " , ");
+        auto c = parseBoard(R"({"board": "t"})", "/b", vars());
+        ASSERT_FALSE(c);
+        EXPECT_NE(c.error().message.find("PUPPET_CAMERA_BACKEND"), std::string::npos)
+            << c.error().message;
+    }
+    auto c = loadBoard(puppet::testing::sourceDir() / "board" / "rpi5", vars());
+    ASSERT_TRUE(c) << c.error().message;
+    EXPECT_EQ(c->camera.backends, (std::vector<std::string>{"libcamera", "v4l2"}));
+}
+
 TEST(BoardConfig, StateDirectoryFromSystemd) {
     ScopedEnv s("STATE_DIRECTORY", "/var/lib/paper-puppet-test");
     auto c = loadBoard(puppet::testing::sourceDir() / "board" / "rpi5", vars());

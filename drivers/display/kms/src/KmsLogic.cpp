@@ -76,13 +76,21 @@ Result<OutputChoice> chooseOutput(const std::vector<ConnectorInfo>& connectors,
     if (!request) {
         return tl::unexpected(request.error());
     }
-    std::string seen;
+    std::string seen, connected;
     for (const auto& c : connectors) {
         seen += (seen.empty() ? "" : ", ") + c.name + (c.connected ? "" : " (disconnected)");
+        if (c.connected) {
+            connected += (connected.empty() ? "" : ", ") + c.name;
+        }
     }
     if (seen.empty()) {
         seen = "none";
     }
+    if (connected.empty()) {
+        connected = "none";
+    }
+    // A technician reads these in the journal: say where the connector is chosen.
+    const std::string choose = "; choose one with PUPPET_DRM_CONNECTOR or display.kms.connector";
     std::optional<std::size_t> pick;
     if (connector.empty() || connector == "auto") {
         for (int pass = 0; pass < 2 && !pick; ++pass) {
@@ -104,11 +112,13 @@ Result<OutputChoice> chooseOutput(const std::vector<ConnectorInfo>& connectors,
             }
         }
         if (!pick) {
-            return fail(Errc::NotFound,
-                        "no connector " + std::string(connector) + " (connectors: " + seen + ")");
+            return fail(Errc::NotFound, "no connector " + std::string(connector) +
+                                            " (connectors: " + seen + choose + ")");
         }
         if (!connectors[*pick].connected) {
-            return fail(Errc::NotFound, std::string(connector) + " has nothing connected");
+            return fail(Errc::NotFound, std::string(connector) +
+                                            " has nothing connected (connected: " + connected +
+                                            choose + ")");
         }
     }
     const ConnectorInfo& c = connectors[*pick];

@@ -5,11 +5,11 @@
 // always starts), the device paths, the GPIO lines of the buttons, the display connector and
 // rotation, the touch calibration, the gallery folder and the kiosk's behaviour.
 //
-// Every path can be overridden by an environment variable (kPathOverrides lists them), and a
-// path string may use ${VAR} or ${VAR:-default}, where VAR is an environment variable or one of
-// the built-in variables: board (the board folder), out (the --out folder, or a temporary one),
-// build_assets (the build tree's generated assets), install_prefix. Relative paths are relative
-// to the board folder.
+// Every path can be overridden by an environment variable (kPathOverrides lists them), and so
+// can the camera's backend list (kBackendOverrides). A path string may use ${VAR} or
+// ${VAR:-default}, where VAR is an environment variable or one of the built-in variables: board
+// (the board folder), out (the --out folder, or a temporary one), build_assets (the build tree's
+// generated assets), install_prefix. Relative paths are relative to the board folder.
 
 #include <array>
 #include <cstdint>
@@ -124,6 +124,12 @@ inline constexpr std::array<PathOverride, 9> kPathOverrides{{
     {"PUPPET_CLIP_SET", "kiosk.clip_set"},
 }};
 
+// The environment variables that replace a backend list: comma-separated names, e.g. "v4l2" for
+// a USB camera on a board whose libcamera would claim it first.
+inline constexpr std::array<PathOverride, 1> kBackendOverrides{{
+    {"PUPPET_CAMERA_BACKEND", "camera.backend"},
+}};
+
 // Built-in ${...} variables (the environment is consulted for every other name).
 using Variables = std::map<std::string, std::string, std::less<>>;
 
@@ -132,7 +138,7 @@ Result<std::string> expand(std::string_view text, const Variables& vars);
 
 // Reads `board` (a folder holding board.json, or the json file itself), applies the environment
 // overrides and expands every path. Errors name the key, e.g. "board.json: display.rotation: 45
-// is not 0, 90, 180 or 270".
+// is not 0, 90, 180 or 270", or the variable of a backend override that names no backend.
 Result<BoardConfig> loadBoard(const std::filesystem::path& board, const Variables& vars);
 
 // The same from JSON text (folder: the board folder relative paths resolve against).
