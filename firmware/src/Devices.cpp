@@ -1,11 +1,10 @@
 #include <cstdlib>
-#include <fstream>
-#include <iterator>
 #include <stdexcept>
 
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/base/BinaryIO.hpp>
 #include <puppet/base/ImageHeader.hpp>
 #include <puppet/base/Log.hpp>
 #include <puppet/display/Backends.hpp>
@@ -126,15 +125,13 @@ Status ScriptCamera::show(const std::string& path) {
         log::error("camera", "camera show " + path + ": " + img.error().message);
         return tl::unexpected(img.error());
     }
-    std::ifstream in(path, std::ios::binary);
-    std::vector<std::uint8_t> bytes;
-    if (in) {
-        bytes.assign(std::istreambuf_iterator<char>(in), {});
+    auto read = bin::readFile(path, image::kMaxInputFileBytes);
+    if (!read || read->empty()) {
+        const std::string why = read ? "it is empty" : read.error().message;
+        log::error("camera", "camera show " + path + ": " + why);
+        return fail(Errc::IoError, "cannot read " + path + ": " + why);
     }
-    if (bytes.empty()) {
-        log::error("camera", "camera show " + path + ": cannot read it");
-        return fail(Errc::IoError, "cannot read " + path);
-    }
+    std::vector<std::uint8_t> bytes = std::move(*read);
     // The camera delivers JPEG: a photo stored as JPEG is its own still, anything else (PNG) is
     // encoded once, as the camera would.
     if (sniffImageFormat(bytes) != ImageFormat::Jpeg) {
