@@ -16,6 +16,11 @@ std::filesystem::path temp(const std::string& name) {
            ("puppet-read-" + std::to_string(::getpid()) + "-" + name);
 }
 
+void writeBytes(const std::filesystem::path& p, const std::vector<std::uint8_t>& b) {
+    std::ofstream(p, std::ios::binary)
+        .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
+}
+
 // A JPEG whose EXIF says "rotate 90 degrees clockwise to display" (orientation 6), as phones
 // write them: the APP1 segment is spliced in after the start-of-image marker.
 std::vector<std::uint8_t> jpegWithOrientation6(const cv::Mat3b& img) {
@@ -37,9 +42,7 @@ TEST(Read, ExifOrientationIsApplied) {
     img(cv::Rect(40, 0, 40, 40)).setTo(cv::Vec3b(255, 0, 0));
     const auto path = temp("exif.jpg");
     const auto bytes = jpegWithOrientation6(img);
-    std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(bytes.data()),
-               static_cast<std::streamsize>(bytes.size()));
+    writeBytes(path, bytes);
     const auto r = readImage(path);
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_EQ(r->cols, 40);
@@ -78,35 +81,31 @@ TEST(Read, BadFilesAreRefusedWithTheReason) {
     std::filesystem::remove(path);
 }
 
+// readImage refuses `bytes` (written to a file called `name`) as BadImage, saying `why`.
+void expectBadImage(const std::string& name, const std::vector<std::uint8_t>& bytes,
+                    const std::string& why) {
+    const auto path = temp(name);
+    writeBytes(path, bytes);
+    const auto r = readImage(path);
+    std::filesystem::remove(path);
+    ASSERT_FALSE(r) << name;
+    EXPECT_EQ(r.error().code, Errc::BadImage) << name;
+    EXPECT_NE(r.error().message.find(why), std::string::npos) << r.error().message;
+}
+
 TEST(Read, OnlyFormatsWhoseSizeIsKnownBeforeDecodingAreDecoded) {
     // A BMP decodes fine in OpenCV, but its size is only known once decoded (an RLE BMP of a
     // few KB can declare 32000 x 32000 px): it is refused unread, with what to do.
     const cv::Mat3b img(16, 16, cv::Vec3b(10, 20, 30));
-    const auto write = [](const std::filesystem::path& p, const std::vector<std::uint8_t>& b) {
-        std::ofstream(p, std::ios::binary)
-            .write(reinterpret_cast<const char*>(b.data()), static_cast<std::streamsize>(b.size()));
-    };
     std::vector<std::uint8_t> bmp;
     ASSERT_TRUE(cv::imencode(".bmp", img, bmp));
-    const auto bmpPath = temp("drawing.bmp");
-    write(bmpPath, bmp);
-    const auto r = readImage(bmpPath);
-    ASSERT_FALSE(r);
-    EXPECT_EQ(r.error().code, Errc::BadImage);
-    EXPECT_NE(r.error().message.find("convert it"), std::string::npos) << r.error().message;
+    expectBadImage("drawing.bmp", bmp, "convert it");
     // A JPEG whose markers are damaged (a stray byte after the start of image) is refused too:
     // libjpeg would decode it, at the size it claims.
     std::vector<std::uint8_t> jpg;
     ASSERT_TRUE(cv::imencode(".jpg", img, jpg));
     jpg.insert(jpg.begin() + 2, 0x00);
-    const auto jpgPath = temp("damaged.jpg");
-    write(jpgPath, jpg);
-    const auto d = readImage(jpgPath);
-    ASSERT_FALSE(d);
-    EXPECT_EQ(d.error().code, Errc::BadImage);
-    EXPECT_NE(d.error().message.find("damaged headers"), std::string::npos) << d.error().message;
-    std::filesystem::remove(bmpPath);
-    std::filesystem::remove(jpgPath);
+    expectBadImage("damaged.jpg", jpg, "damaged headers");
 }
 
 TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
@@ -124,8 +123,7 @@ TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
         jpg[at + 1] = 30000 & 0xFF;
     }
     const auto path = temp("huge.jpg");
-    std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
+    writeBytes(path, jpg);
     const auto r = readImage(path);
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, Errc::TooLarge);
@@ -141,8 +139,7 @@ TEST(Read, AFileOverTheByteLimitIsRefusedUnread) {
     const auto path = temp("big.png");
     std::vector<std::uint8_t> png;
     cv::imencode(".png", cv::Mat3b(64, 64, cv::Vec3b(1, 2, 3)), png);
-    std::ofstream(path, std::ios::binary)
-        .write(reinterpret_cast<const char*>(png.data()), static_cast<std::streamsize>(png.size()));
+    writeBytes(path, png);
     const auto r = decodeImageFile(path, cv::IMREAD_COLOR, {.maxFileBytes = png.size() - 1});
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, Errc::TooLarge);
