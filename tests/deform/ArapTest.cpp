@@ -300,19 +300,30 @@ TEST_F(ArapFigure, OneScratchServesSeveralMeshesAfterReservingForTheLargest) {
 TEST_F(ArapFigure, D5TwoStepIsMoreRigidThanStep1AloneWhichBeatsTheNaiveLaplacian) {
     double e[3] = {0, 0, 0};
     int flips[3] = {0, 0, 0};
-    for (double a : {0.6, 1.0, 1.6, 2.2}) {  // bone rotations of 34 to 126 degrees
-        const auto t = testing::pose(f, a, 0.8 * a, 0.6 * a, 0.5);
+    // The spec's pose set: every bone rotated by >= 30 degrees (upper arm 52-126, forearm
+    // 41-101, leg 31-76, head 34).
+    for (double a : {0.9, 1.3, 1.8, 2.2}) {
+        const auto t = testing::pose(f, a, 0.8 * a, 0.6 * a, 0.6);
         const ArapStep steps[3] = {ArapStep::Full, ArapStep::Similarity, ArapStep::Laplacian};
         for (int k = 0; k < 3; ++k) {
             const auto d = testing::distortion(f.mesh, run(data, t, steps[k]));
             e[k] += d.rigidEnergy;
             flips[k] += d.flipped;
+            // The flip order below compares something only if the naive baseline does flip:
+            // unrotated rest edges fold the inside of every bent joint (4 to 75 triangles here).
+            if (steps[k] == ArapStep::Laplacian) {
+                EXPECT_GT(d.flipped, 0) << "the naive Laplacian flips nothing at a = " << a;
+            }
         }
     }
+    RecordProperty("flips_two_step", flips[0]);
+    RecordProperty("flips_step1", flips[1]);
+    RecordProperty("flips_naive", flips[2]);
     EXPECT_LT(e[0], e[1]);
     EXPECT_LT(e[1], e[2]);
     EXPECT_LE(flips[0], flips[1]);
     EXPECT_LE(flips[1], flips[2]);
+    EXPECT_LT(flips[1], flips[2]) << "step 1's similarity fit unfolds the naive baseline's flips";
 }
 
 }  // namespace

@@ -167,11 +167,13 @@ TEST(ProjectionPlane, RepellerHasTheCorrectedSign) {
     EXPECT_NEAR(atAxis, 1.0 + 1.0 + std::exp(-(kPi / 2) * (kPi / 2) / (2 * 0.09)), 1e-12);
 }
 
-// P3 on many random limb configurations.
+// P3 on many random limb configurations. Every other trial is a 60 fps step (dt > 0), so the
+// turn limit (PlaneParams::turnRate) takes part: where it holds n short of the optimum, n is no
+// minimum and only the optimum before the limit is checked for stationarity.
 TEST(ProjectionPlane, SolutionsAreUnitFacingTheCameraAndStationaryMinima) {
     testing::Random rng(11);
     const PlaneParams params;
-    int solved = 0;
+    int solved = 0, limited = 0;
     for (int trial = 0; trial < 2000; ++trial) {
         const auto randomUnit = [&] {
             const double z = rng.uniform(-1, 1), a = rng.uniform(0, 2 * kPi);
@@ -180,21 +182,36 @@ TEST(ProjectionPlane, SolutionsAreUnitFacingTheCameraAndStationaryMinima) {
         };
         const dvec3 vp = glm::normalize(kVc + rng.uniform(0, 0.8) * randomUnit());
         const PlaneInput in{randomUnit() * rng.uniform(0.2, 0.5),
-                            randomUnit() * rng.uniform(0.2, 0.5), kVc, vp};
+                            randomUnit() * rng.uniform(0.2, 0.5), kVc, vp,
+                            trial % 2 == 1 ? 1.0 / 60 : 0.0};
         const PlaneSolution s = solvePlane(in, params);
         EXPECT_NEAR(glm::length(s.n), 1.0, 1e-12);
         EXPECT_GT(glm::dot(s.n, kVc), 0);
-        if (s.exit == PlaneExit::Solved) {
+        if (s.exit == PlaneExit::Solved && s.limited) {
+            ++limited;
+            EXPECT_NE(in.dt, 0.0) << "no turn limit without a step time";
+            // Held short: n lies turnRate dt from v_p toward the optimum, which is stationary.
+            EXPECT_NEAR(sphereDistance(s.n, vp), params.turnRate * in.dt, 1e-9)
+                << "trial " << trial;
+            EXPECT_LT(glm::length(planeEnergy(s.optimum, in, params).gradient), 1e-6)
+                << "trial " << trial;
+        } else if (s.exit == PlaneExit::Solved) {
             ++solved;
             const double e = planeEnergy(s.n, in, params).value;
             EXPECT_LE(e, planeEnergy(kVc, in, params).value + 1e-12);
             EXPECT_LE(e, planeEnergy(vp, in, params).value + 1e-12);
             EXPECT_LT(s.gradNorm, 1e-6) << "trial " << trial;
+            // P3 measured here, not taken from the solver's own report: the Riemannian gradient
+            // of the cost (spec 4.4) at the returned n.
+            EXPECT_LT(glm::length(planeEnergy(s.n, in, params).gradient), 1e-6)
+                << "trial " << trial;
         } else {
             EXPECT_EQ(s.start, -1);
         }
     }
     EXPECT_GT(solved, 500) << "the descent ran on a good share of the cases";
+    EXPECT_GT(limited, 0) << "the turn limit held some 60 fps steps";
+    RecordProperty("turn_limited", limited);
 }
 
 TEST(ProjectionPlane, EarlyOutReturnsExactlyTheCharacterNormal) {

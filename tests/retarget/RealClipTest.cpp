@@ -70,6 +70,8 @@ struct Run {
     std::vector<std::array<dvec3, 8>> bone3d;
     std::vector<std::array<double, 8>> alpha2d;
     std::vector<dvec3> rootUnwrapped;
+    std::vector<std::array<dvec3, motion::kClipPoints>> pose;  // the sampled skeleton, world m
+    std::vector<dvec3> toCamera;  // ground-projected unit root -> camera: v_c of spec 3.2
 };
 
 constexpr std::array<std::array<Joint, 3>, kLimbCount> kSkel{{
@@ -106,6 +108,8 @@ Run retargetClip(const Figure& fig, const motion::Clip& clip, Options opt, doubl
         }
         run.frames.push_back(f);
         run.rootUnwrapped.push_back(scratch.rootUnwrapped);
+        run.pose.push_back(scratch.points);
+        run.toCamera.push_back(dvec3(std::sin(yaw), 0, std::cos(yaw)));
         run.bone3d.push_back(v);
         run.alpha2d.push_back(a);
     }
@@ -327,15 +331,30 @@ void checkProperties(const char* clipPath) {
                 ++checked;
             }
         }
-        // R13 (groups).
+        // R13 (groups), against depths made here from the pose (spec 3.10): z_j = (X_j -
+        // X_Hips) . v_c, z_Trunk = 0, an arm group the hand and a leg group the foot of the
+        // skeleton limb mapped to it by spec 3.4, with B from theta (exact mode): from behind
+        // skeleton left drives drawing-left, facing the camera drawing-right.
+        const bool back = f.theta <= kPi / 2 || f.theta >= 3 * kPi / 2;
+        const auto& pose = a.pose[i];
+        const auto z = [&](Joint j) {
+            return glm::dot(pose[at(j)] - pose[at(Joint::Hip)], a.toCamera[i]);
+        };
+        const std::array<double, kGroupCount> depth{
+            0.0,                                            // Trunk
+            z(back ? Joint::LeftFoot : Joint::RightFoot),   // LegDL
+            z(back ? Joint::RightFoot : Joint::LeftFoot),   // LegDR
+            z(back ? Joint::LeftHand : Joint::RightHand),   // ArmDL
+            z(back ? Joint::RightHand : Joint::LeftHand)};  // ArmDR
         std::array<int, kGroupCount> pos{};
         for (int k = 0; k < kGroupCount; ++k) {
             pos[static_cast<std::size_t>(f.order.groups[static_cast<std::size_t>(k)])] = k;
         }
         for (std::size_t g = 0; g < kGroupCount; ++g) {
+            EXPECT_NEAR(f.order.depth[g], depth[g], 1e-12) << "group " << g << " frame " << i;
             for (std::size_t h = 0; h < kGroupCount; ++h) {
-                if (std::abs(f.order.depth[g] - f.order.depth[h]) > 1e-6) {
-                    EXPECT_EQ(pos[g] < pos[h], f.order.depth[g] < f.order.depth[h]);
+                if (std::abs(depth[g] - depth[h]) > 1e-6) {
+                    EXPECT_EQ(pos[g] < pos[h], depth[g] < depth[h]);
                 }
             }
         }

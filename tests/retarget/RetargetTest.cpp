@@ -309,7 +309,7 @@ TEST(Retarget, ScreenSideConsistency) {
     }
 }
 
-// R5 and R6 on a random smooth turning motion seen by an orbiting camera.
+// R5 and R6 (limbs and trunk) on a random smooth turning motion seen by an orbiting camera.
 TEST(Retarget, BonesKeepTheirLengthsAndFollowTheProjectedDirection) {
     Fixture fx;
     for (const bool single : {false, true}) {
@@ -317,13 +317,40 @@ TEST(Retarget, BonesKeepTheirLengthsAndFollowTheProjectedDirection) {
         opt.singlePlane = single;
         Retargeter rt(fx.figure, opt);
         const auto motion = randomMotion(17, 900);
-        int checked = 0;
+        int checked = 0, trunkChecked = 0;
         for (std::size_t i = 0; i < motion.size(); ++i) {
             const PosePoints& pose = motion[i];
-            const Frame f =
-                stepPose(rt, fx.binding, pose,
-                         orbitCamera(rt, fx.binding, pose, 0.3 * static_cast<double>(i) / 60));
+            const dvec3 cam = orbitCamera(rt, fx.binding, pose, 0.3 * static_cast<double>(i) / 60);
+            const Frame f = stepPose(rt, fx.binding, pose, cam);
             const FigureView& fv = fx.figure.view(f.view);
+            // The angle between a drawn bone and the projection of its skeleton bone, rad.
+            const auto angleTo = [](const dvec2& proj, const dvec2& c) {
+                return std::atan2(proj.x * c.y - proj.y * c.x, glm::dot(proj, c));
+            };
+            // R6 for the trunk (spec 3.5): hip->torso follows Hips -> Spine top, torso->neck
+            // follows Hips -> Neck (the predecessor's mapping, not Spine top -> Neck), both
+            // projected on the character plane (s, y), s = r x y with r camera -> root, made here
+            // from the camera rather than taken from the frame.
+            const dvec3 toRoot = f.root - cam;
+            const dvec3 r = glm::normalize(dvec3(toRoot.x, 0, toRoot.z));
+            const dvec3 up(0, 1, 0);
+            const dvec3 sx = glm::normalize(glm::cross(r, up));
+            EXPECT_NEAR(glm::length(f.s - sx), 0, 1e-12);
+            const std::array<std::array<Joint, 4>, 2> trunkBones{{
+                {Joint::Hip, Joint::Torso, Joint::Hip, Joint::Torso},  // drawn a->b, skeleton a->b
+                {Joint::Torso, Joint::Neck, Joint::Hip, Joint::Neck},
+            }};
+            for (const auto& [drawnA, drawnB, skelA, skelB] : trunkBones) {
+                const dvec3 v = pose[at(skelB)] - pose[at(skelA)];
+                const dvec2 proj(glm::dot(v, sx), glm::dot(v, up));
+                if (glm::length(proj) < 1e-3 * glm::length(v)) {
+                    continue;  // the angle guard keeps the previous angle
+                }
+                const dvec2 c = f.joints[at(drawnB)] - f.joints[at(drawnA)];
+                EXPECT_LT(std::abs(angleTo(proj, c)), 1e-9)
+                    << "trunk bone " << name(drawnB) << " frame " << i;
+                ++trunkChecked;
+            }
             for (int j = 1; j < kJointCount; ++j) {
                 const auto ju = static_cast<std::size_t>(j);
                 const auto p = static_cast<std::size_t>(kJointParent[ju]);
@@ -353,13 +380,13 @@ TEST(Retarget, BonesKeepTheirLengthsAndFollowTheProjectedDirection) {
                         continue;
                     }
                     const dvec2 c = f.joints[at(drawn[ku])] - f.joints[at(drawn[ku - 1])];
-                    const double ang = std::atan2(proj.x * c.y - proj.y * c.x, glm::dot(proj, c));
-                    EXPECT_LT(std::abs(ang), 1e-9);
+                    EXPECT_LT(std::abs(angleTo(proj, c)), 1e-9);
                     ++checked;
                 }
             }
         }
         EXPECT_GT(checked, 6000);
+        EXPECT_GT(trunkChecked, 1700) << "the trunk stands upright: the guard hardly ever holds";
     }
 }
 
@@ -611,32 +638,66 @@ TEST(Retarget, PlanesTurnWithTheCamera) {
     EXPECT_LT(maxDiff, 1e-9);
 }
 
-// R13, group part: far to near by depth along v_c, ties in the fixed order.
+// Spec 3.10's group depths, m toward the camera, by Group, computed from the pose alone:
+// z_j = (X_j - X_Hips) . v_c; z_Trunk = 0; an arm group takes the hand of the skeleton arm
+// mapped to it, a leg group the foot, with the mapping of spec 3.4 (facing the camera, `back`
+// false: skeleton left -> drawing-right; from behind: skeleton left -> drawing-left).
+std::array<double, kGroupCount> groupDepths(const PosePoints& pose, const dvec3& vc, bool back) {
+    const auto z = [&](Joint j) {
+        return glm::dot(pose[at(j)] - pose[at(Joint::Hip)], vc);
+    };
+    const Joint footDl = back ? Joint::LeftFoot : Joint::RightFoot;
+    const Joint footDr = back ? Joint::RightFoot : Joint::LeftFoot;
+    const Joint handDl = back ? Joint::LeftHand : Joint::RightHand;
+    const Joint handDr = back ? Joint::RightHand : Joint::LeftHand;
+    return {0.0, z(footDl), z(footDr), z(handDl), z(handDr)};  // Trunk, LegDL, LegDR, ArmDL, ArmDR
+}
+
+// R13, group part: far to near by depth along v_c, ties in the fixed order. The depths are made
+// here from the pose and the camera (v_c points from the root to the camera), so a wrong joint,
+// normal or limb mapping in the retargeter's own depths cannot go unseen.
 TEST(Retarget, GroupOrderFollowsDepth) {
     Fixture fx;
     Retargeter rt(fx.figure);
     const auto motion = randomMotion(41, 600);
+    int backFrames = 0, frontFrames = 0;
     for (std::size_t i = 0; i < motion.size(); ++i) {
+        const double yaw = 1.1 * static_cast<double>(i) / 60;
         const Frame f =
-            stepPose(rt, fx.binding, motion[i],
-                     orbitCamera(rt, fx.binding, motion[i], 1.1 * static_cast<double>(i) / 60));
+            stepPose(rt, fx.binding, motion[i], orbitCamera(rt, fx.binding, motion[i], yaw));
+        const dvec3 vc(std::sin(yaw), 0, std::cos(yaw));  // orbitCamera's ground direction
+        // Hysteresis keeps B for 5 degrees past a boundary: away from them B is the spec's.
+        const double off = std::min(std::abs(circularDiff(f.theta, kPi / 2)),
+                                    std::abs(circularDiff(f.theta, 3 * kPi / 2)));
+        if (off > 6 * kDeg) {
+            EXPECT_EQ(f.back, backFacingExact(f.theta)) << "frame " << i;
+        }
+        (f.back ? backFrames : frontFrames) += 1;
+        const auto depth = groupDepths(motion[i], vc, f.back);
+        for (std::size_t g = 0; g < kGroupCount; ++g) {
+            EXPECT_NEAR(f.order.depth[g], depth[g], 1e-12) << "group " << g << " frame " << i;
+        }
         std::array<int, kGroupCount> pos{};
         for (int k = 0; k < kGroupCount; ++k) {
             pos[static_cast<std::size_t>(f.order.groups[static_cast<std::size_t>(k)])] = k;
         }
         for (std::size_t a = 0; a < kGroupCount; ++a) {
             for (std::size_t b = 0; b < kGroupCount; ++b) {
-                if (std::abs(f.order.depth[a] - f.order.depth[b]) > 1e-6) {
-                    EXPECT_EQ(pos[a] < pos[b], f.order.depth[a] < f.order.depth[b]);
+                if (std::abs(depth[a] - depth[b]) > 1e-6) {
+                    EXPECT_EQ(pos[a] < pos[b], depth[a] < depth[b]);
                 }
             }
         }
         for (int g = 1; g < kGroupCount; ++g) {
             const Limb x = groupLimb(static_cast<Group>(g));
-            EXPECT_EQ(f.order.proximalFirst[at(x)],
-                      f.order.depth[static_cast<std::size_t>(g)] >= 0);
+            const double z = depth[static_cast<std::size_t>(g)];
+            if (std::abs(z) > 1e-9) {
+                EXPECT_EQ(f.order.proximalFirst[at(x)], z >= 0);
+            }
         }
     }
+    EXPECT_GT(backFrames, 100) << "the orbit sees the back";
+    EXPECT_GT(frontFrames, 100) << "and the front";
     // A T-pose facing the camera has every depth 0: the fixed order.
     Retargeter flat(fx.figure);
     const PosePoints pose = testing::tPose();

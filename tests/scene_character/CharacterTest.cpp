@@ -1,16 +1,19 @@
 // The per-character frame (spec 3.7-3.10, D1 at the character level, R11-R13): variant, ARAP
 // with the joints as exact handles, part layers riding on the deformed mesh, render order, the
-// draw list, and no allocation per frame. On a hand-made stick rig.
+// draw list, the back texture on back-facing frames (R3), and no allocation per frame. On a
+// hand-made stick rig.
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <cstdlib>
+#include <iterator>
 #include <limits>
 #include <memory>
 #include <new>
 #include <numbers>
 #include <set>
+#include <string>
 #include <vector>
 
 #include <glm/geometric.hpp>
@@ -155,12 +158,14 @@ TEST(Character, HandlesAreReachedAndVariantsFollowTheFeet) {
 }
 
 // R13: every triangle exactly once; groups in the frame's order; limbs proximal/distal by depth;
-// inside a bone far ends first; parts right after their attachment group.
+// inside a bone far ends first; parts right after their attachment group. R3: the body is drawn
+// with the variant's back texture exactly on back-facing frames.
 TEST(Character, TrianglesAndPartsFollowTheRenderOrder) {
     Fixture fx;
     Character c(fx.model);
     c.play(fx.clip, fx.binding);
     DrawList list;
+    int backFrames = 0, frontFrames = 0;
     for (int i = 0; i < 240; ++i) {
         const double t = i / 60.0;
         ASSERT_TRUE(c.advance(t));
@@ -220,17 +225,46 @@ TEST(Character, TrianglesAndPartsFollowTheRenderOrder) {
         EXPECT_EQ(ref.stencilWrite, 1);
         EXPECT_TRUE(ref.clearStencil);
         EXPECT_EQ(eyeCmd.stencilTest, 1);
-        const int owner = c.parts()[1].group;
+        // Every group has triangles in the stick rig, so each gets one body command, in the
+        // frame's group order.
+        std::vector<std::uint32_t> bodyIds;
+        std::copy_if(ids.begin(), ids.end(), std::back_inserter(bodyIds),
+                     [](std::uint32_t id) { return id >= kBodyId; });
+        std::vector<std::uint32_t> wantIds;
+        for (const Group g : f.order.groups) {
+            wantIds.push_back(kBodyId + static_cast<std::uint32_t>(g));
+        }
+        EXPECT_EQ(bodyIds, wantIds) << "frame " << i;
+        // R3: the variant's back texture on back-facing frames, its front texture otherwise.
+        const rig::Variant& variant = c.variant();
+        const std::uint64_t bodyKey =
+            fx.model.texture(f.back ? variant.textureBack : variant.textureFront).key;
+        ASSERT_NE(fx.model.texture(variant.textureBack).key,
+                  fx.model.texture(variant.textureFront).key);
+        for (const auto& cmd : list.commands) {
+            if (cmd.id >= kBodyId) {
+                EXPECT_EQ(list.textures[cmd.texture].key, bodyKey)
+                    << "frame " << i << (f.back ? " (back-facing)" : " (facing the camera)");
+            }
+        }
+        (f.back ? backFrames : frontFrames) += 1;
+        // The eye's anchor, (-0.5, 215.5) moved by at most 6 px, lies on the neck quad or past
+        // it, where it falls back to the nearest head-segment triangle, which is the neck quad
+        // too: the neck bone is the trunk's, so the trunk owns the eye.
+        const auto owner = static_cast<int>(Group::Trunk);
+        EXPECT_EQ(c.parts()[1].group, owner) << "frame " << i;
         const auto ownerCmd =
             std::find(ids.begin(), ids.end(), kBodyId + static_cast<std::uint32_t>(owner));
         ASSERT_NE(ownerCmd, ids.end());
-        EXPECT_LT(ownerCmd, eye);
+        ASSERT_LT(ownerCmd, eye) << "frame " << i;  // the loop below walks from one to the other
         for (auto it = ownerCmd + 1; it != eye - 1; ++it) {
             EXPECT_LT(*it, kBodyId) << "no other group between the eye and its owner";
         }
         EXPECT_EQ(eyeCmd.visible, !f.back) << "hide-on-back";
         EXPECT_EQ(ref.visible, !f.back);
     }
+    EXPECT_GT(backFrames, 20) << "the orbit shows the back";
+    EXPECT_GT(frontFrames, 20) << "and the front";
 }
 
 // R11: keyviews exact at pi/2 and 3 pi/2, the TRS midpoint at pi, continuous, monotone.
@@ -347,7 +381,13 @@ TEST(Character, APartMovedFarOffTheMeshIsHiddenNotACrash) {
         }
         auto model = CharacterModel::create(r);
         if (!model) {
-            continue;  // refused when the rig is made: also fine
+            // Refused when the model is made: also fine, if the error says which part layer's
+            // keyview is to blame (as the rig file does for a non-finite one).
+            EXPECT_NE(model.error().message.find("part layer 1"), std::string::npos)
+                << model.error().message;
+            EXPECT_NE(model.error().message.find("keyview"), std::string::npos)
+                << model.error().message;
+            continue;
         }
         const motion::Clip clip = retarget::testing::clipFrom(wavingMotion(30, 0.5));
         const retarget::ClipBinding binding = *retarget::bindClip(clip);
