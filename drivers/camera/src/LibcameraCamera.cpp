@@ -391,10 +391,22 @@ std::span<const std::uint8_t> LibcameraCamera::Impl::bytesOf(libcamera::FrameBuf
 }
 
 void LibcameraCamera::Impl::process(libcamera::Request* r) {
-    if (r->status() == libcamera::Request::RequestCancelled || !running) {
-        return;
+    if (!running) {
+        return;  // cancelled by stop(): start() requeues it
     }
     const Instant now = loop.now();
+    if (r->status() == libcamera::Request::RequestCancelled) {
+        // The pipeline dropped it while running: requeued, or the preview would lose one of its
+        // few requests each time; a still it carried goes on the next request (queue()).
+        if (r->findBuffer(still) != nullptr) {
+            stillOnRequest = false;
+        }
+        owner.report(DeviceEventKind::Dropped, "camera " + id + ": a request was cancelled", now);
+        if ((wantPreview || pendingStill) && rearm(r)) {
+            queue(r);
+        }
+        return;
+    }
     libcamera::FrameBuffer* stillBuffer = r->findBuffer(still);
     if (stillBuffer != nullptr) {
         stillOnRequest = false;  // back, whether or not anyone still waits for it (a timeout)
