@@ -1,5 +1,4 @@
 #include <cstdint>
-#include <fstream>
 #include <span>
 #include <string>
 #include <vector>
@@ -76,16 +75,16 @@ Result<cv::Mat3b> toBgr(const cv::Mat& image) {
     return out;
 }
 
-Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
-                                const DecodeLimits& limits) {
-    auto bytes = bin::readFile(path, limits.maxFileBytes);
-    if (!bytes) {
-        return tl::unexpected(bytes.error());
-    }
+namespace {
+
+// The file's bytes, read by the caller, decoded (path names it in errors).
+Result<cv::Mat> decodeBytes(const std::filesystem::path& path,
+                            const std::vector<std::uint8_t>& bytes, int flags,
+                            const DecodeLimits& limits) {
     // The size is checked before anything is decoded, so only formats whose header we read are
     // decoded: a few-KB BMP or TIFF can declare 32000 x 32000 px, and libjpeg decodes some
     // JPEGs whose headers we find damaged, at whatever size they claim.
-    const auto size = encodedImageSize(*bytes);
+    const auto size = encodedImageSize(bytes);
     if (!size) {
         if (size.error().code == Errc::Unsupported) {
             return fail(Errc::BadImage,
@@ -98,7 +97,7 @@ Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
     }
     cv::Mat img;
     try {
-        img = cv::imdecode(*bytes, flags);
+        img = cv::imdecode(bytes, flags);
     } catch (const cv::Exception& e) {
         return fail(Errc::BadImage, path.string() + ": cannot decode: " + e.what());
     }
@@ -113,12 +112,27 @@ Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
     return img;
 }
 
+}  // namespace
+
+Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
+                                const DecodeLimits& limits) {
+    auto bytes = bin::readFile(path, limits.maxFileBytes);
+    if (!bytes) {
+        return tl::unexpected(bytes.error());
+    }
+    return decodeBytes(path, *bytes, flags, limits);
+}
+
 Result<cv::Mat3b> readImage(const std::filesystem::path& path) {
-    // PNG with alpha is read unchanged (see isPngWithAlpha); the header is the first 26 bytes.
-    std::uint8_t head[26] = {};
-    std::ifstream(path, std::ios::binary).read(reinterpret_cast<char*>(head), sizeof head);
-    const bool alpha = isPngWithAlpha(head);
-    auto decoded = decodeImageFile(path, alpha ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR);
+    const DecodeLimits limits;
+    auto bytes = bin::readFile(path, limits.maxFileBytes);
+    if (!bytes) {
+        return tl::unexpected(bytes.error());
+    }
+    // PNG with alpha is read unchanged (see isPngWithAlpha).
+    const bool alpha = isPngWithAlpha(*bytes);
+    auto decoded =
+        decodeBytes(path, *bytes, alpha ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR, limits);
     if (!decoded) {
         return tl::unexpected(decoded.error());
     }
