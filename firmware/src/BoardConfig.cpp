@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <puppet/base/Text.hpp>
 #include <puppet/firmware/BoardConfig.hpp>
 
 namespace puppet::firmware {
@@ -151,12 +152,10 @@ json splitNames(std::string_view text) {
     json names = json::array();
     while (!text.empty()) {
         const std::size_t comma = text.find(',');
-        std::string_view item = text.substr(0, comma);
+        const std::string_view item = trim(text.substr(0, comma));
         text = comma == std::string_view::npos ? std::string_view() : text.substr(comma + 1);
-        const std::size_t first = item.find_first_not_of(" \t");
-        if (first != std::string_view::npos) {
-            const std::size_t last = item.find_last_not_of(" \t");
-            names.push_back(std::string(item.substr(first, last - first + 1)));
+        if (!item.empty()) {
+            names.push_back(std::string(item));
         }
     }
     return names;

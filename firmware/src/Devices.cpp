@@ -119,17 +119,12 @@ void ScriptCamera::lay(cv::Mat preview, std::vector<std::uint8_t> jpeg, cv::Size
 }
 
 Status ScriptCamera::show(const std::string& path) {
-    // Decoded first: that refuses a missing, damaged or oversized file before reading it whole.
-    auto img = image::readImage(path);
+    auto read = bin::readFile(path, image::kMaxInputFileBytes);
+    auto img =
+        read ? image::decodeImage(*read, path) : Result<cv::Mat3b>(tl::unexpected(read.error()));
     if (!img) {
         log::error("camera", "camera show " + path + ": " + img.error().message);
         return tl::unexpected(img.error());
-    }
-    auto read = bin::readFile(path, image::kMaxInputFileBytes);
-    if (!read || read->empty()) {
-        const std::string why = read ? "it is empty" : read.error().message;
-        log::error("camera", "camera show " + path + ": " + why);
-        return fail(Errc::IoError, "cannot read " + path + ": " + why);
     }
     std::vector<std::uint8_t> bytes = std::move(*read);
     // The camera delivers JPEG: a photo stored as JPEG is its own still, anything else (PNG) is

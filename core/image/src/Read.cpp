@@ -123,25 +123,27 @@ Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
     return decodeBytes(path, *bytes, flags, limits);
 }
 
-Result<cv::Mat3b> readImage(const std::filesystem::path& path) {
-    const DecodeLimits limits;
-    auto bytes = bin::readFile(path, limits.maxFileBytes);
-    if (!bytes) {
-        return tl::unexpected(bytes.error());
-    }
+Result<cv::Mat3b> decodeImage(const std::vector<std::uint8_t>& bytes,
+                              const std::filesystem::path& path) {
     // PNG with alpha is read unchanged (see isPngWithAlpha).
-    const bool alpha = isPngWithAlpha(*bytes);
-    auto decoded =
-        decodeBytes(path, *bytes, alpha ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR, limits);
+    const int flags = isPngWithAlpha(bytes) ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR;
+    auto decoded = decodeBytes(path, bytes, flags, DecodeLimits{});
     if (!decoded) {
         return tl::unexpected(decoded.error());
     }
-    const cv::Mat& img = *decoded;
-    auto bgr = toBgr(img);
+    auto bgr = toBgr(*decoded);
     if (!bgr) {
         return fail(bgr.error().code, path.string() + ": " + bgr.error().message);
     }
     return bgr;
+}
+
+Result<cv::Mat3b> readImage(const std::filesystem::path& path) {
+    auto bytes = bin::readFile(path, kMaxInputFileBytes);
+    if (!bytes) {
+        return tl::unexpected(bytes.error());
+    }
+    return decodeImage(*bytes, path);
 }
 
 }  // namespace puppet::image

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -119,33 +120,33 @@ Result<VariantOrder> makeOrder(const rig::Rig& rig, const rig::View& view, const
     const auto cellOf = [&](double value, double o0, int n) {
         return std::clamp(static_cast<int>(std::floor((value - o0) / g.cell)), 0, n - 1);
     };
-    // A planar mesh puts each triangle in a few cells (the cell is about 1.5 triangles wide). A
-    // damaged rig of overlapping triangles could ask for nF x 512 x 512 entries: it is refused.
-    const std::uint64_t maxEntries = 64 * std::uint64_t{nF} + 4096;
-    std::uint64_t entries = 0;
-    for (std::uint32_t t = 0; t < nF && entries <= maxEntries; ++t) {
+    // The cells a triangle's bounding box covers: x0, x1, y0, y1 (inclusive).
+    const auto cellRange = [&](std::uint32_t t) {
         const auto& tri = m.triangles[t];
         glm::dvec2 a = m.rest[tri[0]], b = a;
         for (int k = 1; k < 3; ++k) {
             a = glm::min(a, m.rest[tri[static_cast<std::size_t>(k)]]);
             b = glm::max(b, m.rest[tri[static_cast<std::size_t>(k)]]);
         }
-        entries += std::uint64_t(cellOf(b.y, lo.y, g.rows) - cellOf(a.y, lo.y, g.rows) + 1) *
-                   std::uint64_t(cellOf(b.x, lo.x, g.cols) - cellOf(a.x, lo.x, g.cols) + 1);
+        return std::array<int, 4>{cellOf(a.x, lo.x, g.cols), cellOf(b.x, lo.x, g.cols),
+                                  cellOf(a.y, lo.y, g.rows), cellOf(b.y, lo.y, g.rows)};
+    };
+    // A planar mesh puts each triangle in a few cells (the cell is about 1.5 triangles wide). A
+    // damaged rig of overlapping triangles could ask for nF x 512 x 512 entries: it is refused.
+    const std::uint64_t maxEntries = 64 * std::uint64_t{nF} + 4096;
+    std::uint64_t entries = 0;
+    for (std::uint32_t t = 0; t < nF && entries <= maxEntries; ++t) {
+        const auto r = cellRange(t);
+        entries += std::uint64_t(r[1] - r[0] + 1) * std::uint64_t(r[3] - r[2] + 1);
     }
     if (entries > maxEntries) {
         return fail(Errc::Corrupt, "a mesh's triangles overlap (not a planar mesh)");
     }
     std::vector<std::vector<std::uint32_t>> cells(static_cast<std::size_t>(g.cols * g.rows));
     for (std::uint32_t t = 0; t < nF; ++t) {
-        const auto& tri = m.triangles[t];
-        glm::dvec2 a = m.rest[tri[0]], b = a;
-        for (int k = 1; k < 3; ++k) {
-            a = glm::min(a, m.rest[tri[static_cast<std::size_t>(k)]]);
-            b = glm::max(b, m.rest[tri[static_cast<std::size_t>(k)]]);
-        }
-        for (int y = cellOf(a.y, lo.y, g.rows); y <= cellOf(b.y, lo.y, g.rows); ++y) {
-            for (int x = cellOf(a.x, lo.x, g.cols); x <= cellOf(b.x, lo.x, g.cols); ++x) {
+        const auto r = cellRange(t);
+        for (int y = r[2]; y <= r[3]; ++y) {
+            for (int x = r[0]; x <= r[1]; ++x) {
                 cells[static_cast<std::size_t>(y * g.cols + x)].push_back(t);
             }
         }

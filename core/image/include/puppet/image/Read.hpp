@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <filesystem>
+#include <vector>
 
 #include <opencv2/core.hpp>
 
@@ -12,7 +13,7 @@
 
 namespace puppet::image {
 
-inline constexpr int kMaxInputSide = 16384;                     // px, after EXIF orientation
+inline constexpr int kMaxInputSide = 16384;                       // px, after EXIF orientation
 inline constexpr std::uintmax_t kMaxInputFileBytes = 256u << 20;  // an encoded photo
 
 struct DecodeLimits {
@@ -31,6 +32,9 @@ Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
 // 8-bit BGR in the file's displayed orientation. Errors: NotFound (no such file), BadImage (not
 // a PNG or JPEG that decodes), TooLarge (over kMaxInputSide).
 Result<cv::Mat3b> readImage(const std::filesystem::path& path);
+// The same from a file's bytes already read (path names it in errors).
+Result<cv::Mat3b> decodeImage(const std::vector<std::uint8_t>& bytes,
+                              const std::filesystem::path& path);
 
 // Any 8- or 16-bit image with 1, 3 or 4 channels as 8-bit BGR; alpha is composited onto white.
 Result<cv::Mat3b> toBgr(const cv::Mat& image);
