@@ -111,6 +111,45 @@ TEST(Document, SaveRefusesAnInvalidDocument) {
     EXPECT_FALSE(std::filesystem::exists(dir / "annotations.json"));
 }
 
+TEST(Document, AFailedSaveLeavesTheFolderAsItWas) {
+    // The first save is the child's drawing; the second, of another drawing, cannot write its
+    // last part (a folder stands where part_13.png goes): no file of the first may change and
+    // no temporary file may stay behind.
+    const Annotation a = makeFigure();
+    const auto dir = tempDir("failedsave");
+    ASSERT_TRUE(save(a, dir));
+    std::filesystem::remove(dir / "part_13.png");
+    std::filesystem::create_directory(dir / "part_13.png");
+    std::map<std::string, std::string> before;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        if (e.is_regular_file()) {
+            std::ifstream in(e.path(), std::ios::binary);
+            before[e.path().filename().string()] =
+                std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        }
+    }
+    Annotation b = makeFigure();
+    b.image.setTo(cv::Scalar(10, 200, 30, 255));
+    b.joints[6].x += 3;
+    const auto ok = save(b, dir);
+    ASSERT_FALSE(ok);
+    EXPECT_NE(ok.error().message.find("part_13.png"), std::string::npos) << ok.error().message;
+    std::map<std::string, std::string> after;
+    for (const auto& e : std::filesystem::directory_iterator(dir)) {
+        if (e.is_regular_file()) {
+            std::ifstream in(e.path(), std::ios::binary);
+            after[e.path().filename().string()] =
+                std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+        }
+    }
+    EXPECT_EQ(after.size(), before.size()) << "no temporary file is left";
+    for (const auto& [name, bytes] : before) {
+        ASSERT_TRUE(after.count(name)) << name;
+        EXPECT_TRUE(after[name] == bytes) << name << " changed";
+    }
+    std::filesystem::remove_all(dir);
+}
+
 TEST(Document, LoadOfAMissingFolderSaysSo) {
     const auto r = load("/nonexistent/puppet/dir");
     ASSERT_FALSE(r);

@@ -1,6 +1,13 @@
-#include <puppet/base/BinaryIO.hpp>
+#include <csignal>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <sys/resource.h>
+#include <unistd.h>
 
 #include <gtest/gtest.h>
+
+#include <puppet/base/BinaryIO.hpp>
 
 namespace puppet::bin {
 namespace {
@@ -91,6 +98,99 @@ TEST(BinaryIO, Crc32MatchesTheStandardCheckValue) {
     const std::string_view check = "123456789";
     EXPECT_EQ(crc32(std::span(reinterpret_cast<const std::uint8_t*>(check.data()), check.size())),
               0xCBF43926u);
+}
+
+namespace fs = std::filesystem;
+
+fs::path freshDir(const std::string& name) {
+    const fs::path d =
+        fs::temp_directory_path() / ("puppet-binio-" + name + "-" + std::to_string(::getpid()));
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d;
+}
+
+std::string contents(const fs::path& p) {
+    std::ifstream in(p, std::ios::binary);
+    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+std::size_t entries(const fs::path& d) {
+    return static_cast<std::size_t>(
+        std::distance(fs::directory_iterator(d), fs::directory_iterator()));
+}
+
+std::span<const std::uint8_t> bytesOf(const std::string& s) {
+    return {reinterpret_cast<const std::uint8_t*>(s.data()), s.size()};
+}
+
+TEST(BinaryIO, WriteFileReplacesTheWholeFile) {
+    const auto dir = freshDir("replace");
+    ASSERT_TRUE(writeFile(dir / "a.bin", bytesOf(std::string(5000, 'x'))));
+    ASSERT_TRUE(writeFile(dir / "a.bin", bytesOf("short")));
+    EXPECT_EQ(contents(dir / "a.bin"), "short");
+    EXPECT_EQ(entries(dir), 1u) << "no temporary file is left";
+    fs::remove_all(dir);
+}
+
+TEST(BinaryIO, AFullDiskLeavesTheOldFile) {
+    // The file-size limit makes write() fail with EFBIG part way, as a full disk would.
+    const auto dir = freshDir("full");
+    const std::string old(300, 'o');
+    ASSERT_TRUE(writeFile(dir / "keep.rig", bytesOf(old)));
+    rlimit saved{};
+    ASSERT_EQ(::getrlimit(RLIMIT_FSIZE, &saved), 0);
+    const auto oldHandler = std::signal(SIGXFSZ, SIG_IGN);
+    rlimit small = saved;
+    small.rlim_cur = 4096;
+    ASSERT_EQ(::setrlimit(RLIMIT_FSIZE, &small), 0);
+    const auto st = writeFile(dir / "keep.rig", bytesOf(std::string(100000, 'n')));
+    ::setrlimit(RLIMIT_FSIZE, &saved);
+    std::signal(SIGXFSZ, oldHandler);
+    ASSERT_FALSE(st);
+    EXPECT_EQ(st.error().code, Errc::IoError);
+    EXPECT_NE(st.error().message.find("keep.rig"), std::string::npos) << st.error().message;
+    EXPECT_EQ(contents(dir / "keep.rig"), old);
+    EXPECT_EQ(entries(dir), 1u) << "the partial temporary file is removed";
+    fs::remove_all(dir);
+}
+
+TEST(BinaryIO, PendingFilesReplaceTheirTargetsOnlyWhenCommitted) {
+    const auto dir = freshDir("pending");
+    ASSERT_TRUE(writeFile(dir / "a.png", bytesOf("old a")));
+    {
+        auto a = PendingFile::write(dir / "a.png", bytesOf("new a"));
+        ASSERT_TRUE(a) << a.error().message;
+        EXPECT_EQ(contents(dir / "a.png"), "old a") << "not before commit";
+        EXPECT_EQ(entries(dir), 2u);
+    }
+    EXPECT_EQ(contents(dir / "a.png"), "old a") << "dropped without commit";
+    EXPECT_EQ(entries(dir), 1u);
+    auto b = PendingFile::write(dir / "b.png", bytesOf("new b"));
+    ASSERT_TRUE(b);
+    ASSERT_TRUE(b->commit());
+    EXPECT_EQ(contents(dir / "b.png"), "new b");
+    EXPECT_FALSE(b->commit()) << "a second commit has nothing to rename";
+    EXPECT_EQ(entries(dir), 2u);
+    fs::remove_all(dir);
+}
+
+TEST(BinaryIO, FoldersAreNamedAsFolders) {
+    const auto dir = freshDir("folder");
+    fs::create_directory(dir / "x.rig");
+    const auto w = writeFile(dir / "x.rig", bytesOf("data"));
+    ASSERT_FALSE(w);
+    EXPECT_NE(w.error().message.find("is a folder"), std::string::npos) << w.error().message;
+    const auto r = readFile(dir / "x.rig", 100);
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("is a folder"), std::string::npos) << r.error().message;
+    const auto missing = readFile(dir / "nope.rig", 100);
+    ASSERT_FALSE(missing);
+    EXPECT_EQ(missing.error().code, Errc::NotFound);
+    const auto nowhere = writeFile(dir / "no" / "x.rig", bytesOf("data"));
+    ASSERT_FALSE(nowhere);
+    EXPECT_EQ(nowhere.error().code, Errc::NotFound);
+    fs::remove_all(dir);
 }
 
 }  // namespace

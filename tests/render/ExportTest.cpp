@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <unistd.h>
 #include <vector>
 
@@ -375,8 +376,53 @@ TEST(Export, RefusesWhatAContainerCannotHold) {
     ASSERT_FALSE(third);
     EXPECT_EQ(third.error().code, Errc::TooLarge);
     EXPECT_FALSE((*small)->write({px0.data(), 7, 8, 28})) << "size change";
+    o.frameCount = 3;  // known in advance: refused before a frame is rendered
+    auto tooMany = openVideo(dir / "t.gif", 8, 8, o);
+    ASSERT_FALSE(tooMany);
+    EXPECT_EQ(tooMany.error().code, Errc::TooLarge);
+    EXPECT_NE(tooMany.error().message.find("at most 2"), std::string::npos)
+        << tooMany.error().message;
+    o.frameCount = 2;
+    EXPECT_TRUE(openVideo(dir / "t.gif", 8, 8, o));
 #endif
 }
+
+#ifdef PUPPET_HAVE_GIF
+TEST(Export, AnUnfinishedVideoLeavesThePreviousFile) {
+    // An interrupted or failed render must not cost the video that was there.
+    const auto dir = tempDir("replace");
+    std::vector<const char*> names{"a.gif"};
+#ifdef PUPPET_HAVE_MP4
+    names.push_back("a.mp4");
+#endif
+    for (const char* name : names) {
+        {
+            std::ofstream old(dir / name, std::ios::binary);
+            old << "the previous video";
+        }
+        const auto px0 = frame(64, 48, 0), px1 = frame(64, 48, 1);
+        {
+            auto w = openVideo(dir / name, 64, 48, {});
+            ASSERT_TRUE(w) << name << ": " << w.error().message;
+            ASSERT_TRUE((*w)->write({px0.data(), 64, 48, 256}));
+            EXPECT_EQ(std::filesystem::file_size(dir / name), 18u) << name << ": untouched";
+        }  // dropped without finish()
+        EXPECT_EQ(std::filesystem::file_size(dir / name), 18u) << name;
+        auto w = openVideo(dir / name, 64, 48, {});
+        ASSERT_TRUE(w);
+        ASSERT_TRUE((*w)->write({px0.data(), 64, 48, 256}));
+        ASSERT_TRUE((*w)->write({px1.data(), 64, 48, 256}));
+        ASSERT_TRUE((*w)->finish());
+        int fw = 0, fh = 0;
+        EXPECT_EQ(decodeAll(dir / name, fw, fh).size(), 2u) << name << ": replaced once finished";
+    }
+    std::size_t files = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) {
+        ++files;
+    }
+    EXPECT_EQ(files, names.size()) << "no temporary file is left";
+}
+#endif
 
 }  // namespace
 }  // namespace puppet::video

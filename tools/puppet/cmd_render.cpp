@@ -33,9 +33,7 @@ namespace {
 using namespace puppet;
 
 int failWith(int code, const std::string& what, const std::string& message) {
-    std::fprintf(stderr, "puppet render: %s%s%s\n", what.c_str(), what.empty() ? "" : ": ",
-                 message.c_str());
-    return code;
+    return cli::report("render", code, what, message);
 }
 
 bool parseSize(const std::string& text, int& w, int& h) {
@@ -91,6 +89,9 @@ int runRender(int argc, char** argv) {
     }
 
     // Usage first, before any loading.
+    if (!std::isfinite(fps)) {  // CLI::Range lets NaN through
+        return failWith(cli::kExitUsage, "--fps", "must be a number within 1..120");
+    }
     int width = 0, height = 0;
     if (!parseSize(size, width, height)) {
         return failWith(cli::kExitUsage, "--size", "'" + size + "' is not WxH within 1..8192");
@@ -183,6 +184,7 @@ int runRender(int argc, char** argv) {
     videoOptions.transparent = transparent;
     videoOptions.quality = quality;
     videoOptions.firstNumber = first;
+    videoOptions.frameCount = end - first;
     auto writer = video::openVideo(out, width, height, videoOptions);
     if (!writer) {
         return failWith(

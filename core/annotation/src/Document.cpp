@@ -12,6 +12,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <puppet/annotation/Document.hpp>
+#include <puppet/base/BinaryIO.hpp>
 #include <puppet/image/Read.hpp>
 
 namespace puppet::annotation {
@@ -523,17 +524,17 @@ std::string partFile(int id) {
     return "part_" + std::to_string(id) + ".png";
 }
 
-Status writePng(const std::filesystem::path& p, const cv::Mat& img) {
-    bool ok = false;
+// The PNG written beside its target, to be committed with the rest of the folder.
+Result<bin::PendingFile> stagePng(const std::filesystem::path& p, const cv::Mat& img) {
+    std::vector<std::uint8_t> png;
     try {
-        ok = cv::imwrite(p.string(), img);
+        if (!cv::imencode(".png", img, png)) {
+            return fail(Errc::IoError, "cannot encode " + p.string());
+        }
     } catch (const cv::Exception& e) {
-        return fail(Errc::IoError, "cannot write " + p.string() + ": " + e.what());
+        return fail(Errc::IoError, "cannot encode " + p.string() + ": " + e.what());
     }
-    if (!ok) {
-        return fail(Errc::IoError, "cannot write " + p.string());
-    }
-    return {};
+    return bin::PendingFile::write(p, png);
 }
 
 }  // namespace
@@ -673,38 +674,48 @@ Status save(const Annotation& a, const std::filesystem::path& dir, const SaveOpt
     if (ec) {
         return fail(Errc::IoError, "cannot create " + dir.string() + ": " + ec.message());
     }
-    if (auto ok = writePng(dir / options.textureFile, a.image); !ok) {
+    // Every file is written in full before any replaces the folder's old one (a full disk or a
+    // bad image leaves the folder as it was); annotations.json is replaced last.
+    std::vector<bin::PendingFile> staged;
+    const auto stage = [&](const std::filesystem::path& p, const cv::Mat& img) -> Status {
+        auto f = stagePng(p, img);
+        if (!f) {
+            return tl::unexpected(f.error());
+        }
+        staged.push_back(std::move(*f));
+        return {};
+    };
+    if (auto ok = stage(dir / options.textureFile, a.image); !ok) {
         return ok;
     }
-    if (auto ok = writePng(dir / options.maskFile, a.mask); !ok) {
+    if (auto ok = stage(dir / options.maskFile, a.mask); !ok) {
         return ok;
     }
     for (const auto& s : a.segments) {
-        if (auto ok = writePng(dir / segmentFile(s.id), s.mask); !ok) {
+        if (auto ok = stage(dir / segmentFile(s.id), s.mask); !ok) {
             return ok;
         }
     }
     for (const auto& p : a.parts) {
         if (!p.mask.empty()) {
-            if (auto ok = writePng(dir / partFile(p.id), p.mask); !ok) {
+            if (auto ok = stage(dir / partFile(p.id), p.mask); !ok) {
                 return ok;
             }
         }
     }
-    const auto tmp = dir / (std::string(kDocumentFile) + ".tmp");
-    {
-        std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-        out << toJson(a, options);
-        out.flush();
-        if (!out) {
-            return fail(Errc::IoError, "cannot write " + tmp.string());
+    const std::string text = toJson(a, options);
+    auto doc = bin::PendingFile::write(
+        dir / kDocumentFile,
+        std::span(reinterpret_cast<const std::uint8_t*>(text.data()), text.size()));
+    if (!doc) {
+        return tl::unexpected(doc.error());
+    }
+    for (auto& f : staged) {
+        if (auto ok = f.commit(); !ok) {
+            return ok;
         }
     }
-    std::filesystem::rename(tmp, dir / kDocumentFile, ec);
-    if (ec) {
-        return fail(Errc::IoError, "cannot rename " + tmp.string() + ": " + ec.message());
-    }
-    return {};
+    return doc->commit();
 }
 
 }  // namespace puppet::annotation

@@ -1,8 +1,12 @@
-#include <puppet/base/BinaryIO.hpp>
-
+#include <atomic>
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
 #include <fstream>
-
+#include <unistd.h>
 #include <zlib.h>
+
+#include <puppet/base/BinaryIO.hpp>
 
 namespace puppet::bin {
 
@@ -75,8 +79,8 @@ Result<Opened> open(std::span<const std::uint8_t> file, std::string_view magic,
                     std::uint32_t maxVersion) {
     if (file.size() < kHeaderSize) {
         return fail(Errc::Corrupt, "file of " + std::to_string(file.size()) +
-                                       " bytes is shorter than its " +
-                                       std::to_string(kHeaderSize) + "-byte header");
+                                       " bytes is shorter than its " + std::to_string(kHeaderSize) +
+                                       "-byte header");
     }
     for (std::size_t i = 0; i < 8; ++i) {
         const auto want = i < magic.size() ? static_cast<std::uint8_t>(magic[i]) : 0;
@@ -108,7 +112,11 @@ Result<Opened> open(std::span<const std::uint8_t> file, std::string_view magic,
 Result<std::vector<std::uint8_t>> readFile(const std::filesystem::path& path,
                                            std::uint64_t maxBytes) {
     std::error_code ec;
-    if (!std::filesystem::is_regular_file(path, ec)) {
+    const auto status = std::filesystem::status(path, ec);
+    if (std::filesystem::is_directory(status)) {
+        return fail(Errc::InvalidArgument, path.string() + " is a folder, not a file");
+    }
+    if (!std::filesystem::is_regular_file(status)) {
         return fail(Errc::NotFound, path.string() + ": no such file");
     }
     const auto size = std::filesystem::file_size(path, ec);
@@ -131,18 +139,111 @@ Result<std::vector<std::uint8_t>> readFile(const std::filesystem::path& path,
     return bytes;
 }
 
-Status writeFile(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
-    std::ofstream out(path, std::ios::binary | std::ios::trunc);
-    if (!out) {
-        return fail(Errc::IoError, path.string() + ": cannot open for writing");
+namespace {
+
+std::string errnoText(int err) {
+    return std::strerror(err);
+}
+
+// Closes on every path out.
+struct Fd {
+    int fd = -1;
+    ~Fd() {
+        if (fd >= 0) {
+            ::close(fd);
+        }
     }
-    out.write(reinterpret_cast<const char*>(bytes.data()),
-              static_cast<std::streamsize>(bytes.size()));
-    out.flush();
-    if (!out) {
-        return fail(Errc::IoError, path.string() + ": write failed (disk full?)");
+};
+
+}  // namespace
+
+Result<PendingFile> PendingFile::write(const std::filesystem::path& target,
+                                       std::span<const std::uint8_t> bytes) {
+    static std::atomic<unsigned> counter{0};
+    std::error_code ec;
+    if (std::filesystem::is_directory(target, ec)) {
+        return fail(Errc::InvalidArgument, target.string() + " is a folder");
+    }
+    std::filesystem::path temp = target;
+    temp.replace_filename("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                          "-" + std::to_string(counter++));
+    Fd file;
+    file.fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+    if (file.fd < 0) {
+        const int err = errno;
+        return fail(err == ENOENT ? Errc::NotFound : Errc::IoError,
+                    target.string() + ": cannot create a file beside it (" + errnoText(err) + ")");
+    }
+    PendingFile pending(target, temp);
+    std::size_t done = 0;
+    while (done < bytes.size()) {
+        const ssize_t n = ::write(file.fd, bytes.data() + done, bytes.size() - done);
+        if (n < 0 && errno == EINTR) {
+            continue;
+        }
+        if (n <= 0) {
+            const int err = n < 0 ? errno : ENOSPC;
+            return fail(Errc::IoError, target.string() + ": write failed (" + errnoText(err) +
+                                           "); the file was left as it was");
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    if (::fsync(file.fd) != 0) {
+        const int err = errno;
+        return fail(Errc::IoError, target.string() + ": write failed (" + errnoText(err) +
+                                       "); the file was left as it was");
+    }
+    const int fd = file.fd;
+    file.fd = -1;
+    if (::close(fd) != 0) {
+        const int err = errno;
+        return fail(Errc::IoError, target.string() + ": write failed (" + errnoText(err) +
+                                       "); the file was left as it was");
+    }
+    return pending;
+}
+
+PendingFile::PendingFile(PendingFile&& other) noexcept
+    : target_(std::move(other.target_)), temp_(std::move(other.temp_)) {
+    other.temp_.clear();
+}
+
+PendingFile::~PendingFile() {
+    if (!temp_.empty()) {
+        std::error_code ec;
+        std::filesystem::remove(temp_, ec);
+    }
+}
+
+Status PendingFile::commit() {
+    if (temp_.empty()) {
+        return fail(Errc::InvalidArgument, target_.string() + ": nothing to commit");
+    }
+    std::error_code ec;
+    std::filesystem::rename(temp_, target_, ec);
+    if (ec) {
+        return fail(Errc::IoError, target_.string() + ": cannot replace it (" + ec.message() + ")");
+    }
+    temp_.clear();
+    // The rename is durable once the folder is synced; a failure here loses nothing written.
+    std::filesystem::path folder = target_.parent_path();
+    if (folder.empty()) {
+        folder = ".";
+    }
+    Fd dir;
+    dir.fd = ::open(folder.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+    if (dir.fd >= 0) {
+        (void)::fsync(dir.fd);
     }
     return {};
+}
+
+Status writeFile(const std::filesystem::path& path, std::span<const std::uint8_t> bytes) {
+    auto pending = PendingFile::write(path, bytes);
+    if (!pending) {
+        return tl::unexpected(pending.error());
+    }
+    return pending->commit();
 }
 
 }  // namespace puppet::bin

@@ -45,6 +45,17 @@ public:
     static Result<std::unique_ptr<VideoWriter>> open(const std::filesystem::path& path, int w,
                                                      int h, const VideoOptions& o) {
         av_log_set_level(AV_LOG_ERROR);
+        const std::uint64_t frameBytes =
+            static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) * 4;
+        if (o.frameCount > 0 &&
+            static_cast<std::uint64_t>(o.frameCount) > o.maxGifBytes / frameBytes) {
+            return fail(Errc::TooLarge, std::to_string(o.frameCount) + " frames of " +
+                                            std::to_string(w) + "x" + std::to_string(h) +
+                                            " are over the GIF limit of " +
+                                            std::to_string(o.maxGifBytes >> 20) + " MiB (at most " +
+                                            std::to_string(o.maxGifBytes / frameBytes) +
+                                            "): use MP4 or fewer/smaller frames");
+        }
         std::unique_ptr<GifWriter> g(new GifWriter(path, w, h, o));
         if (auto st = g->buildGraph(); !st) {
             return tl::unexpected(st.error());
@@ -104,8 +115,8 @@ public:
         }
         frame->pts = lastEnd_;
         lastEnd_ = due;
-        if (int err = av_buffersrc_add_frame_flags(source_, frame.get(),
-                                                   AV_BUFFERSRC_FLAG_KEEP_REF);
+        if (int err =
+                av_buffersrc_add_frame_flags(source_, frame.get(), AV_BUFFERSRC_FLAG_KEEP_REF);
             err < 0) {
             return fail(Errc::Internal, "GIF palette filter: " + avError(err));
         }
@@ -169,9 +180,9 @@ private:
             return fail(Errc::Internal, "out of memory for the GIF filter graph");
         }
         const std::string args = "video_size=" + std::to_string(width_) + "x" +
-                                 std::to_string(height_) + ":pix_fmt=" +
-                                 std::to_string(AV_PIX_FMT_RGBA) + ":time_base=1/100" +
-                                 ":pixel_aspect=1/1";
+                                 std::to_string(height_) +
+                                 ":pix_fmt=" + std::to_string(AV_PIX_FMT_RGBA) +
+                                 ":time_base=1/100" + ":pixel_aspect=1/1";
         const AVFilter* buffer = avfilter_get_by_name("buffer");
         const AVFilter* buffersink = avfilter_get_by_name("buffersink");
         if (buffer == nullptr || buffersink == nullptr ||
@@ -282,8 +293,7 @@ private:
         const auto row = static_cast<std::size_t>(width_) * 4;
         for (int y = 0; y < height_; ++y) {
             if (std::memcmp(a.data[0] + static_cast<std::ptrdiff_t>(y) * a.linesize[0],
-                            b.data[0] + static_cast<std::ptrdiff_t>(y) * b.linesize[0],
-                            row) != 0) {
+                            b.data[0] + static_cast<std::ptrdiff_t>(y) * b.linesize[0], row) != 0) {
                 return false;
             }
         }

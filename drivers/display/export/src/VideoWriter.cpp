@@ -1,7 +1,9 @@
 #include <algorithm>
+#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <optional>
+#include <unistd.h>
 
 #include <puppet/export/VideoWriter.hpp>
 
@@ -48,24 +50,92 @@ Result<Conversion> findConversion(const std::string& pattern) {
         while (j < pattern.size() && std::isdigit(static_cast<unsigned char>(pattern[j]))) {
             width = width * 10 + (pattern[j] - '0');
             if (width > 12) {
-                return fail(Errc::InvalidArgument, quoted(pattern) + "': number width over 12");
+                return fail(Errc::InvalidArgument, quoted(pattern) + ": number width over 12");
             }
             ++j;
         }
         if (j >= pattern.size() || pattern[j] != 'd') {
             return fail(Errc::InvalidArgument,
-                        quoted(pattern) + "': only %d or %0Nd may appear (use %% for a '%')");
+                        quoted(pattern) + ": only %d or %0Nd may appear (use %% for a '%')");
         }
         if (found) {
-            return fail(Errc::InvalidArgument, quoted(pattern) + "' has more than one %d");
+            return fail(Errc::InvalidArgument, quoted(pattern) + " has more than one %d");
         }
         found = Conversion{i, j + 1 - i, width};
         i = j;
     }
     if (!found) {
-        return fail(Errc::InvalidArgument, quoted(pattern) + "' has no %d for the frame number");
+        return fail(Errc::InvalidArgument, quoted(pattern) + " has no %d for the frame number");
     }
     return *found;
+}
+
+// An MP4 or GIF written under a temporary name beside the output and renamed over it once
+// finish() succeeds: an interrupted or failed render leaves the previous file as it was.
+class ReplacingWriter final : public VideoWriter {
+public:
+    ReplacingWriter(std::unique_ptr<VideoWriter> inner, std::filesystem::path target,
+                    std::filesystem::path temp)
+        : inner_(std::move(inner)), target_(std::move(target)), temp_(std::move(temp)) {}
+    ReplacingWriter(const ReplacingWriter&) = delete;
+    ReplacingWriter& operator=(const ReplacingWriter&) = delete;
+    ~ReplacingWriter() override {
+        inner_.reset();  // closes the file first
+        if (!renamed_) {
+            std::error_code ec;
+            std::filesystem::remove(temp_, ec);
+        }
+    }
+
+    Status write(const FrameView& frame) override { return inner_->write(frame); }
+
+    Status finish() override {
+        if (renamed_) {
+            return {};
+        }
+        if (auto st = inner_->finish(); !st) {
+            return st;
+        }
+        std::error_code ec;
+        std::filesystem::rename(temp_, target_, ec);
+        if (ec) {
+            return fail(Errc::IoError, "cannot replace " + target_.string() + ": " + ec.message());
+        }
+        renamed_ = true;
+        return {};
+    }
+
+private:
+    std::unique_ptr<VideoWriter> inner_;
+    std::filesystem::path target_, temp_;
+    bool renamed_ = false;
+};
+
+// ".NAME.tmp-PID-N.EXT" beside `out` (the extension kept for whoever looks at it).
+std::filesystem::path tempBeside(const std::filesystem::path& out) {
+    static std::atomic<unsigned> counter{0};
+    std::filesystem::path temp = out;
+    temp.replace_filename("." + out.stem().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
+                          std::to_string(counter++) + out.extension().string());
+    return temp;
+}
+
+Result<std::unique_ptr<VideoWriter>> replacing(
+    const std::filesystem::path& out,
+    Result<std::unique_ptr<VideoWriter>> (*open)(const std::filesystem::path&, int, int,
+                                                 const VideoOptions&),
+    int width, int height, const VideoOptions& options) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(out, ec)) {
+        return fail(Errc::InvalidArgument, out.string() + " is a folder");
+    }
+    const auto temp = tempBeside(out);
+    auto inner = open(temp, width, height, options);
+    if (!inner) {
+        std::filesystem::remove(temp, ec);
+        return inner;
+    }
+    return std::unique_ptr<VideoWriter>(new ReplacingWriter(std::move(*inner), out, temp));
 }
 
 }  // namespace
@@ -76,7 +146,7 @@ Result<Container> containerFor(const std::filesystem::path& out) {
     if (name.find('%') != std::string::npos) {
         if (ext != ".png") {
             return fail(Errc::InvalidArgument,
-                        quoted(out.string()) + "': a numbered sequence must end in .png");
+                        quoted(out.string()) + ": a numbered sequence must end in .png");
         }
         if (auto c = findConversion(out.string()); !c) {
             return tl::unexpected(c.error());
@@ -95,7 +165,7 @@ Result<Container> containerFor(const std::filesystem::path& out) {
                                                "file per frame)");
     }
     return fail(Errc::InvalidArgument,
-                quoted(out.string()) + "': unknown output type (.mp4, .gif or NAME%04d.png)");
+                quoted(out.string()) + ": unknown output type (.mp4, .gif or NAME%04d.png)");
 }
 
 Result<std::string> sequenceName(const std::string& pattern, std::int64_t number) {
@@ -148,9 +218,9 @@ Result<std::unique_ptr<VideoWriter>> openVideo(const std::filesystem::path& out,
                 return fail(Errc::InvalidArgument,
                             "MP4 (H.264) has no transparency: use .gif or a PNG sequence");
             }
-            return detail::openMp4(out, width, height, options);
+            return replacing(out, &detail::openMp4, width, height, options);
         case Container::Gif:
-            return detail::openGif(out, width, height, options);
+            return replacing(out, &detail::openGif, width, height, options);
         case Container::PngSequence:
             return detail::openPngSequence(out, width, height, options);
     }

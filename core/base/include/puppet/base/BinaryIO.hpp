@@ -28,22 +28,20 @@ std::uint32_t crc32(std::span<const std::uint8_t> bytes);
 class Writer {
 public:
     template <class T>
-        requires std::is_trivially_copyable_v<T>
+    requires std::is_trivially_copyable_v<T>
     void put(const T& value) {
         const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
         buf_.insert(buf_.end(), p, p + sizeof(T));
     }
     // A u64 count followed by the elements.
     template <class T>
-        requires std::is_trivially_copyable_v<T>
+    requires std::is_trivially_copyable_v<T>
     void putArray(std::span<const T> values) {
         put<std::uint64_t>(values.size());
         const auto* p = reinterpret_cast<const std::uint8_t*>(values.data());
         buf_.insert(buf_.end(), p, p + values.size_bytes());
     }
-    void putString(std::string_view s) {
-        putArray(std::span<const char>(s.data(), s.size()));
-    }
+    void putString(std::string_view s) { putArray(std::span<const char>(s.data(), s.size())); }
     void putBytes(std::span<const std::uint8_t> bytes) { putArray(bytes); }
 
     const std::vector<std::uint8_t>& bytes() const { return buf_; }
@@ -57,8 +55,7 @@ public:
     explicit Reader(std::span<const std::uint8_t> payload) : data_(payload) {}
 
     template <class T>
-        requires std::is_trivially_copyable_v<T>
-    Status get(T& value) {
+    requires std::is_trivially_copyable_v<T> Status get(T& value) {
         if (data_.size() - pos_ < sizeof(T)) {
             return truncated(sizeof(T));
         }
@@ -68,8 +65,8 @@ public:
     }
     // Reads a count and the elements; refuses counts above maxCount.
     template <class T>
-        requires std::is_trivially_copyable_v<T>
-    Status getArray(std::vector<T>& out, std::uint64_t maxCount) {
+    requires std::is_trivially_copyable_v<T> Status getArray(std::vector<T>& out,
+                                                             std::uint64_t maxCount) {
         std::uint64_t n = 0;
         if (auto s = get(n); !s) {
             return s;
@@ -116,7 +113,32 @@ Result<Opened> open(std::span<const std::uint8_t> file, std::string_view magic,
 // Whole-file read with a size limit (for tools and loaders; not for the frame loop).
 Result<std::vector<std::uint8_t>> readFile(const std::filesystem::path& path,
                                            std::uint64_t maxBytes);
-// Plain write (tools). The kiosk's gallery uses drivers/storage for atomic, durable writes.
+// A file written in full beside its target under a temporary name (".NAME.tmp-PID-N") and
+// fsynced; commit() renames it over the target (and fsyncs the folder), otherwise the destructor
+// removes it. A crash, a full disk or a failed write therefore leaves the target as it was.
+// Several files that belong together (an annotation folder) are all written first, then
+// committed. For tools; the kiosk's gallery writes through drivers/storage.
+class PendingFile {
+public:
+    static Result<PendingFile> write(const std::filesystem::path& target,
+                                     std::span<const std::uint8_t> bytes);
+    PendingFile(PendingFile&& other) noexcept;
+    PendingFile& operator=(PendingFile&&) = delete;
+    PendingFile(const PendingFile&) = delete;
+    PendingFile& operator=(const PendingFile&) = delete;
+    ~PendingFile();
+
+    Status commit();
+    const std::filesystem::path& target() const { return target_; }
+
+private:
+    PendingFile(std::filesystem::path target, std::filesystem::path temp)
+        : target_(std::move(target)), temp_(std::move(temp)) {}
+    std::filesystem::path target_;
+    std::filesystem::path temp_;  // empty once committed or moved from
+};
+
+// PendingFile::write, then commit: the target is replaced whole or not at all.
 Status writeFile(const std::filesystem::path& path, std::span<const std::uint8_t> bytes);
 
 }  // namespace puppet::bin

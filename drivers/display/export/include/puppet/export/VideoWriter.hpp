@@ -31,6 +31,9 @@ struct VideoOptions {
     int quality = 20;              // MP4: x264 constant rate factor (0 best .. 51 worst)
     std::int64_t firstNumber = 0;  // PNG sequence: the number of the first file
     std::uint64_t maxGifBytes = std::uint64_t{1} << 30;  // GIF frames are kept until finish()
+    // The frames to come, when known (0: unknown): a GIF whose frames could pass maxGifBytes is
+    // then refused at open(), before any is rendered.
+    std::int64_t frameCount = 0;
 };
 
 class VideoWriter {
