@@ -52,8 +52,13 @@ install(FILES ${PROJECT_BINARY_DIR}/packaging/paper-puppet.service
   DESTINATION lib/systemd/system COMPONENT system)
 install(FILES ${puppet_board_dir}/rpi5/60-paper-puppet.rules
   DESTINATION lib/udev/rules.d COMPONENT system)
-install(FILES ${puppet_board_dir}/rpi5/README.md ${puppet_board_dir}/rpi5/config.txt
+# The board's own guide (the unit's Documentation=), and its boot config where it has one.
+install(FILES ${puppet_board_dir}/${puppet_board}/README.md
   DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/puppet-kiosk COMPONENT system)
+if(EXISTS ${puppet_board_dir}/${puppet_board}/config.txt)
+  install(FILES ${puppet_board_dir}/${puppet_board}/config.txt
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/puppet-kiosk COMPONENT system)
+endif()
 install(FILES ${puppet_board_dir}/debian/copyright
   DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/puppet-kiosk COMPONENT system)
 install(FILES ${puppet_board_dir}/debian/copyright

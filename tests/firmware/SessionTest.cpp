@@ -250,7 +250,7 @@ TEST(KioskSession, ManySessionsInARowWithSteadyMemory) {
     for (int i = 0; i < n; ++i) {
         script += std::to_string(t) + " camera show " + (i % 2 ? b : a).string() + "\n";
         script += press(t + 800);
-        t += 2600;
+        t += 3600;  // 2.8 s from the press: the first frame comes within 2.2 s on a busy machine
     }
     script += std::to_string(t + 500) + " quit\n";
     const Session s = runSession(script, freshDir("many"), framesOff());

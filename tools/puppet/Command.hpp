@@ -6,6 +6,7 @@
 // Exit codes shared by every command: 0 success, 1 unreadable or bad input, 2 usage error,
 // 3 "no figure" (annotate). A failing command prints one line on stderr saying why.
 
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <vector>
@@ -25,6 +26,22 @@ struct Command {
 };
 
 std::vector<Command>& registry();
+
+// "what: message", or the message alone when it already names `what` (the loaders' messages
+// start with the file they read).
+inline std::string about(const std::string& what, const std::string& message) {
+    if (what.empty() || message.find(what) != std::string::npos) {
+        return message;
+    }
+    return what + ": " + message;
+}
+
+// Prints "puppet COMMAND: " + about(what, message) on stderr; returns `code`.
+inline int report(const char* command, int code, const std::string& what,
+                  const std::string& message) {
+    std::fprintf(stderr, "puppet %s: %s\n", command, about(what, message).c_str());
+    return code;
+}
 
 struct Register {
     explicit Register(Command c) { registry().push_back(std::move(c)); }

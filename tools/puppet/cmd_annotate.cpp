@@ -69,7 +69,7 @@ int runAnnotate(int argc, char** argv) {
         "orientation cues, written as an annotation document."};
     std::string input, outDir;
     bool json = false, noCues = false;
-    app.add_option("IMAGE", input, "photo or scan of the drawing (JPEG, PNG, ...)")->required();
+    app.add_option("IMAGE", input, "photo or scan of the drawing (JPEG or PNG)")->required();
     app.add_option("-o,--output", outDir, "output folder (created if missing)")->required();
     app.add_flag("--json", json, "print the result as one JSON object");
     app.add_flag("--no-cues", noCues, "skip the orientation cues (parts, faces, feet)");

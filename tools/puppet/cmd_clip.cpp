@@ -26,8 +26,7 @@ using namespace puppet;
 using namespace puppet::motion;
 
 int badInput(const std::string& file, const std::string& message) {
-    std::fprintf(stderr, "puppet clip: %s: %s\n", file.c_str(), message.c_str());
-    return cli::kExitBadInput;
+    return cli::report("clip", cli::kExitBadInput, file, message);
 }
 
 bool isClipFile(const std::filesystem::path& p) {
@@ -103,6 +102,11 @@ int runClip(int argc, char** argv) {
 
     if (build->parsed() && isClipFile(file)) {
         return badInput(file, "clip build reads a BVH file, not a .clip");
+    }
+    // Loaders choose the format by the name, and the motion capture must never be overwritten.
+    if (build->parsed() && !isClipFile(out)) {
+        std::fprintf(stderr, "puppet clip: -o %s: the output must end in .clip\n", out.c_str());
+        return cli::kExitUsage;
     }
     auto clip = clipFrom(file, mappingPath);
     if (!clip) {

@@ -37,8 +37,7 @@ int runImportAd(int argc, char** argv) {
     options.findCues = cues;
     auto a = annotation::importAnimatedDrawings(in, &notes, options);
     if (!a) {
-        std::fprintf(stderr, "puppet import-ad: %s: %s\n", in.c_str(), a.error().message.c_str());
-        return cli::kExitBadInput;
+        return cli::report("import-ad", cli::kExitBadInput, in, a.error().message);
     }
     if (!quiet) {
         for (const auto& line : notes.lines) {

@@ -94,11 +94,10 @@ int runRetarget(int argc, char** argv) {
     }
     const auto clip = motion::loadMotion(clipPath);
     if (!clip) {
-        const std::string& msg = clip.error().message;
-        const bool named = msg.find(clipPath) != std::string::npos;
-        std::fprintf(stderr, "puppet retarget: %s%s%s\n", named ? "" : clipPath.c_str(),
-                     named ? "" : ": ", msg.c_str());
-        return clip.error().code == Errc::Unsupported ? cli::kExitUsage : cli::kExitBadInput;
+        return cli::report(
+            "retarget",
+            clip.error().code == Errc::Unsupported ? cli::kExitUsage : cli::kExitBadInput, clipPath,
+            clip.error().message);
     }
     const auto binding = retarget::bindClip(*clip);
     if (!binding) {
@@ -182,6 +181,7 @@ int runRetarget(int argc, char** argv) {
 }
 
 const cli::Register reg{
-    {"retarget", "retarget a motion clip onto a rig (one JSON line per frame)", &runRetarget}};
+    {"retarget", "retarget a motion clip onto a rig (a summary, or one JSON line per frame)",
+     &runRetarget}};
 
 }  // namespace

@@ -34,16 +34,18 @@ int runRig(int argc, char** argv) {
     }
     auto a = annotation::load(in);
     if (!a) {
-        std::fprintf(stderr, "puppet rig: %s: %s\n", in.c_str(), a.error().message.c_str());
-        return a.error().code == Errc::NoFigure ? cli::kExitNoFigure : cli::kExitBadInput;
+        return cli::report(
+            "rig", a.error().code == Errc::NoFigure ? cli::kExitNoFigure : cli::kExitBadInput, in,
+            a.error().message);
     }
     rig::BuildOptions options;
     options.background = !noBackground;
     rig::BuildReport report;
     auto r = rig::build(*a, options, &report);
     if (!r) {
-        std::fprintf(stderr, "puppet rig: %s: %s\n", in.c_str(), r.error().message.c_str());
-        return r.error().code == Errc::NoFigure ? cli::kExitNoFigure : cli::kExitBadInput;
+        return cli::report(
+            "rig", r.error().code == Errc::NoFigure ? cli::kExitNoFigure : cli::kExitBadInput, in,
+            r.error().message);
     }
     auto bytes = rig::encode(*r);
     if (!bytes) {

@@ -5,14 +5,17 @@
 // PDF is vector (one filled square per marker cell) and prints at the paper's size; the PNG is
 // a raster at --dpi. Children draw anywhere between the markers.
 
+#include <cmath>
+#include <cstdint>
 #include <cstdio>
-#include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <puppet/base/BinaryIO.hpp>
 #include <puppet/image/Template.hpp>
 
 namespace {
@@ -87,6 +90,10 @@ int main(int argc, char** argv) {
         ->check(CLI::IsMember({"a4", "letter"}));
     app.add_option("--dpi", dpi, "PNG resolution (dots per inch)")->check(CLI::Range(50.0, 600.0));
     CLI11_PARSE(app, argc, argv);
+    if (!std::isfinite(dpi)) {  // CLI::Range lets NaN through
+        std::fprintf(stderr, "puppet-template: --dpi must be a number within 50..600\n");
+        return 2;
+    }
     if (!puppet::image::haveTemplateSupport()) {
         std::fprintf(stderr, "puppet-template: this build has no OpenCV aruco module\n");
         return 1;
@@ -102,15 +109,23 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "puppet-template: the output must end in .pdf or .png\n");
         return 2;
     }
+    std::vector<std::uint8_t> bytes;
     if (pdf) {
-        std::ofstream f(out, std::ios::binary);
-        f << templatePdf(layout);
-        if (!f) {
-            std::fprintf(stderr, "puppet-template: cannot write %s\n", out.c_str());
+        const std::string text = templatePdf(layout);
+        bytes.assign(text.begin(), text.end());
+    } else {
+        try {
+            if (!cv::imencode(".png", puppet::image::renderTemplate(layout, dpi), bytes)) {
+                std::fprintf(stderr, "puppet-template: cannot encode the PNG\n");
+                return 1;
+            }
+        } catch (const cv::Exception& e) {
+            std::fprintf(stderr, "puppet-template: cannot make the PNG: %s\n", e.what());
             return 1;
         }
-    } else if (!cv::imwrite(out, puppet::image::renderTemplate(layout, dpi))) {
-        std::fprintf(stderr, "puppet-template: cannot write %s\n", out.c_str());
+    }
+    if (auto st = puppet::bin::writeFile(out, bytes); !st) {
+        std::fprintf(stderr, "puppet-template: %s\n", st.error().message.c_str());
         return 1;
     }
     return 0;

@@ -61,6 +61,11 @@ int main(int argc, char** argv) {
     }
     std::error_code ec;
     std::filesystem::create_directories(out, ec);
+    if (ec) {
+        std::fprintf(stderr, "puppet-clips: cannot create %s: %s\n", out.c_str(),
+                     ec.message().c_str());
+        return 1;
+    }
     for (const auto& spec : specs) {
         auto authored = puppet::clips::author(spec.name);
         if (!authored) {
@@ -68,16 +73,19 @@ int main(int argc, char** argv) {
             return 1;
         }
         const std::filesystem::path base = std::filesystem::path(out) / std::string(spec.name);
-        if (auto s = puppet::motion::saveClip(authored->clip, base.string() + ".clip"); !s) {
-            std::fprintf(stderr, "puppet-clips: %s.clip: %s\n", base.c_str(),
-                         s.error().message.c_str());
+        // The writer's messages name the file; a refused clip's do not.
+        const auto failed = [](const std::string& file, const std::string& message) {
+            const bool named = message.find(file) != std::string::npos;
+            std::fprintf(stderr, "puppet-clips: %s%s%s\n", named ? "" : file.c_str(),
+                         named ? "" : ": ", message.c_str());
             return 1;
+        };
+        if (auto s = puppet::motion::saveClip(authored->clip, base.string() + ".clip"); !s) {
+            return failed(base.string() + ".clip", s.error().message);
         }
         if (bvh) {
             if (auto s = puppet::motion::saveBvh(authored->bvh, base.string() + ".bvh"); !s) {
-                std::fprintf(stderr, "puppet-clips: %s.bvh: %s\n", base.c_str(),
-                             s.error().message.c_str());
-                return 1;
+                return failed(base.string() + ".bvh", s.error().message);
             }
         }
     }
