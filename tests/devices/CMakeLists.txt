@@ -10,7 +10,7 @@ puppet_test(buttons_tests LABEL unit
   DEPS puppet::buttons)
 puppet_test(touch_tests LABEL unit
   SOURCES TouchTest.cpp
-  DEPS puppet::touch)
+  DEPS puppet::touch puppet::display)
 set(camera_test_sources CameraDecodeTest.cpp FakeCameraTest.cpp)
 if(PUPPET_HAVE_V4L2)
   list(APPEND camera_test_sources V4l2CameraTest.cpp)

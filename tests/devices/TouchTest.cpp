@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <puppet/display/Rotation.hpp>
 #include <puppet/drivers/EvdevTouch.hpp>
 #include <puppet/drivers/FakeTouchDevice.hpp>
 #include <puppet/drivers/MultiTouch.hpp>
@@ -188,30 +189,35 @@ TEST(TouchCalibrationTransform, IdentityMapsThePanelOntoTheDisplay) {
     EXPECT_FLOAT_EQ(y, 0);
 }
 
-TEST(TouchCalibrationTransform, RotationMovesThePointWithThePicture) {
-    // The panel's top-left corner, and a point near its top-right corner.
-    struct Case {
-        int rotation;
-        float x0, y0;  // where raw (0,0) lands
-        float x1, y1;  // where raw (799,0) lands
-    };
-    const Case cases[] = {
-        {0, 0, 0, 800, 0}, {90, 480, 0, 480, 800}, {180, 800, 480, 0, 480}, {270, 0, 800, 0, 0}};
-    for (const auto& c : cases) {
+TEST(TouchCalibrationTransform, ATouchLandsOnThePictureShownUnderTheFinger) {
+    // The finger is on a panel pixel; the picture there is the logical pixel the display maps to
+    // it (display::toPhysical, the same map the renderer's clip transform makes). Touch must
+    // report that logical pixel at every rotation.
+    const display::Size physical{800, 480};
+    for (int rotation : {0, 90, 180, 270}) {
+        const auto r = display::parseRotation(rotation);
+        ASSERT_TRUE(r);
+        const display::Size logical = display::logicalSize(physical, *r);
         TouchCalibration cal;
-        cal.rotation = c.rotation;
-        const bool swap = c.rotation == 90 || c.rotation == 270;
-        cal.displayWidth = swap ? 480 : 800;
-        cal.displayHeight = swap ? 800 : 480;
+        cal.rotation = rotation;
+        cal.displayWidth = logical.width;
+        cal.displayHeight = logical.height;
         auto t = TouchTransform::make(panel(), cal);
         ASSERT_TRUE(t);
-        float x = 0, y = 0;
-        t->apply(0, 0, x, y);
-        EXPECT_NEAR(x, c.x0, 0.01) << c.rotation;
-        EXPECT_NEAR(y, c.y0, 0.01) << c.rotation;
-        t->apply(799, 0, x, y);
-        EXPECT_NEAR(x, c.x1, 0.01) << c.rotation;
-        EXPECT_NEAR(y, c.y1, 0.01) << c.rotation;
+        // A logical button's centre, and where on the panel it is drawn.
+        for (const glm::dvec2 button : {glm::dvec2(60, 90), glm::dvec2(300.5, 20.5),
+                                        glm::dvec2(logical.width - 30.0, logical.height - 70.0)}) {
+            const glm::dvec2 shown = display::toPhysical(button, physical, *r);
+            // The raw reading of a finger there (panel(): 0..799 by 0..479 over the panel).
+            const int rawX = static_cast<int>(std::lround(shown.x / 800.0 * 799.0));
+            const int rawY = static_cast<int>(std::lround(shown.y / 480.0 * 479.0));
+            float x = 0, y = 0;
+            t->apply(rawX, rawY, x, y);
+            EXPECT_NEAR(x, button.x, 1.5) << rotation << " degrees, button " << button.x << ","
+                                          << button.y;
+            EXPECT_NEAR(y, button.y, 1.5) << rotation << " degrees, button " << button.x << ","
+                                          << button.y;
+        }
     }
 }
 
@@ -513,8 +519,9 @@ TEST_F(EvdevTouch, RotatedDisplayGetsRotatedContacts) {
     device_.frame();
     run(1ms);
     ASSERT_EQ(seen.size(), 1u);
-    EXPECT_NEAR(seen[0].x, 480, 0.01);
-    EXPECT_NEAR(seen[0].y, 0, 0.01);
+    // The picture turned clockwise shows its bottom-left corner at the panel's top-left.
+    EXPECT_NEAR(seen[0].x, 0, 0.01);
+    EXPECT_NEAR(seen[0].y, 800, 0.01);
 }
 
 TEST(TouchFactory, MissingDeviceFallsBackToNull) {

@@ -46,13 +46,13 @@ Result<TouchTransform> TouchTransform::make(const TouchCaps& caps,
             rot = {1, 0, 0, 0, 1, 0};
             break;
         case 90:
-            rot = {0, -1, 1, 1, 0, 0};
+            rot = {0, 1, 0, -1, 0, 1};
             break;
         case 180:
             rot = {-1, 0, 1, 0, -1, 1};
             break;
         default:  // 270
-            rot = {0, 1, 0, -1, 0, 1};
+            rot = {0, -1, 1, 1, 0, 0};
             break;
     }
     auto compose = [](const std::array<double, 6>& outer, const std::array<double, 6>& inner) {

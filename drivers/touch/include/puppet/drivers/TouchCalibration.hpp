@@ -5,9 +5,10 @@
 //  2. calibrate: the board's affine matrix [a b c; d e f] on normalised coordinates (the same
 //     convention as libinput's LIBINPUT_CALIBRATION_MATRIX / udev's LIBINPUT_CALIBRATION_MATRIX),
 //     u' = a u + b v + c, v' = d u + e v + f;
-//  3. rotate: `rotation` is the display's clockwise rotation in degrees (the same number the
-//     display config uses); a point on the panel moves with the picture:
-//        90: (u, v) -> (1 - v, u)    180: (1 - u, 1 - v)    270: (v, 1 - u)
+//  3. rotate: `rotation` is the display's clockwise rotation of the picture in degrees (the
+//     same number the display config uses); a point on the panel is taken to the point of the
+//     picture shown there (display::toLogical, the inverse of the picture's turn):
+//        90: (u, v) -> (v, 1 - u)    180: (1 - u, 1 - v)    270: (1 - v, u)
 //     then scale by the logical (rotated) display size in pixels, clamped to the screen.
 
 #include <array>
