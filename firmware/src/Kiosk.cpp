@@ -1424,10 +1424,9 @@ void Kiosk::Impl::onPreview(const drivers::Frame& f) {
         return;
     }
     cv::cvtColor(f.bgr, preview.pixels, cv::COLOR_BGR2BGRA);
-    if (preview.ref.pixels != preview.pixels.data || preview.ref.width != preview.pixels.cols) {
-        preview.bind();
-    }
-    preview.dirty = true;
+    // Every frame: a new size may come back at the same address, and the renderer must not read
+    // the old height and stride over the new buffer.
+    preview.bind();
     havePreview = true;
     ++previewSequence;  // ours: a camera's own sequence starts again when it is reopened
     thumb(f.bgr, thumbScratch, currentThumb);

@@ -357,6 +357,32 @@ TEST_F(GoldenCharacter, EnclosedPartIsClippedAtItsParentsEdge) {
         EXPECT_TRUE(figure.count(p))
             << "eye pixel outside the character at " << p.first << "," << p.second;
     }
+    // Nested: a pupil shows only where its eye is shown (the eye clipped by the head), so never
+    // past the head where the eye's quad reaches beyond it.
+    DrawList noPupils = list;
+    for (auto& cmd : noPupils.commands) {
+        const std::uint32_t p = (cmd.id & 0xfffffu) - 1;
+        cmd.visible = cmd.visible && p != kPupilDL && p != kPupilDR;
+    }
+    ASSERT_TRUE(ids.draw(noPupils, render::Shading::Ids));
+    std::set<std::pair<int, int>> eyeShown;
+    for (const auto& p : pixelsWhere(ids, [](std::uint32_t id) {
+             const std::uint32_t q = (id & 0xfffffu) - 1;
+             return q == kEyeDL || q == kEyeDR;
+         })) {
+        eyeShown.insert(p);
+    }
+    ASSERT_TRUE(ids.draw(list, render::Shading::Ids));
+    int pupils = 0;
+    for (const auto& p : pixelsWhere(ids, [](std::uint32_t id) {
+             const std::uint32_t q = (id & 0xfffffu) - 1;
+             return q == kPupilDL || q == kPupilDR;
+         })) {
+        ++pupils;
+        EXPECT_TRUE(eyeShown.count(p))
+            << "pupil pixel outside its eye at " << p.first << "," << p.second;
+    }
+    EXPECT_GT(pupils, 0);
     // Without the stencil test the same eyes do stick out: the clip is doing the work.
     DrawList unclipped = list;
     for (auto& cmd : unclipped.commands) {

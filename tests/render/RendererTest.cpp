@@ -191,6 +191,37 @@ TEST(Renderer, NestedEnclosuresIntersectAndClearStencilResets) {
     EXPECT_EQ(canvas.renderer().stats().stencilClears, 1u);
 }
 
+TEST(Renderer, AHiddenPartsReferenceCostsNoStencilClear) {
+    // A back view hides the enclosed parts: their references clear nothing, and the clear a
+    // hidden reference asked for still happens before the next stencil user that is drawn.
+    PUPPET_REQUIRE_CANVAS(canvas, opts(0));
+    auto solid = solidTexture(4, 4, 0, 0, 0);
+    auto blue = solidTexture(4, 4, 0, 0, 255);
+    DrawList list = pageList();
+    const auto s = list.addTexture(solid.ref), b = list.addTexture(blue.ref);
+    const auto left = addQuad(list, s, 0, 0, 0, 64, 96);  // a drawn reference: the left half
+    list.commands[left].stencilWrite = 1;
+    list.commands[left].clearStencil = true;
+    for (int k = 0; k < 3; ++k) {  // three hidden parts and their references
+        const auto ref = addQuad(list, s, 0, 64, 0, 128, 96);
+        list.commands[ref].stencilWrite = 1;
+        list.commands[ref].clearStencil = true;
+        list.commands[ref].visible = false;
+        const auto part = addQuad(list, b, 0, 0, 0, W, H);
+        list.commands[part].stencilTest = 1;
+        list.commands[part].visible = false;
+    }
+    const auto top = addQuad(list, s, 0, 0, 0, W, 48);  // the next drawn reference: the top
+    list.commands[top].stencilWrite = 1;
+    const auto part = addQuad(list, b, 0, 0, 0, W, H);
+    list.commands[part].stencilTest = 1;
+    ASSERT_TRUE(canvas.draw(list));
+    EXPECT_EQ(canvas.renderer().stats().stencilClears, 2u) << "the drawn reference's, and one "
+                                                              "for the hidden ones before 'top'";
+    EXPECT_PIXEL(canvas, 96, 24, glm::ivec4(0, 0, 255, 255), 0);      // in 'top'
+    EXPECT_PIXEL(canvas, 16, 72, glm::ivec4(255, 255, 255, 255), 0);  // 'left' was cleared
+}
+
 TEST(Renderer, SkipsHiddenCommands) {
     PUPPET_REQUIRE_CANVAS(canvas, opts());
     auto red = solidTexture(4, 4, 255, 0, 0);

@@ -125,5 +125,83 @@ TEST(EnclosureRender, EnclosedPartsStayInTheirAncestorAndHideOnTheBack) {
     }
 }
 
+TEST(EnclosureRender, ANestedEnclosedPartStaysInsideEveryAncestor) {
+    // A pupil enclosed in the eye, the eye enclosed in the head; the eye pushed past the head's
+    // edge carries the pupil with it. The pupil may show only where the eye is shown, so never
+    // outside the head, although the eye's own quad reaches past it.
+    PUPPET_REQUIRE_CANVAS(canvas, {kW, kH, 0});
+    testing::StickOptions so;
+    so.pupil = true;
+    rig::Rig rig = testing::stickRig(so);
+    for (auto& view : rig.views) {
+        view.parts[1].keyRight[2][0] = 28;
+    }
+    auto model = CharacterModel::create(rig);
+    ASSERT_TRUE(model) << model.error().message;
+    const motion::Clip clip = retarget::testing::clipFrom({retarget::testing::tPose()});
+    const retarget::ClipBinding binding = *retarget::bindClip(clip);
+    CharacterOptions o;
+    o.retarget.exact = true;
+    Character c(*model, o);
+    c.play(clip, binding);
+    const auto pose = c.advance(0);
+    ASSERT_TRUE(pose);
+    const double theta = 3 * kPi / 2 - 0.3, yaw = kPi - theta;
+    ASSERT_TRUE(c.update(pose->root + glm::dvec3(3.3 * std::sin(yaw), 0.5, 3.3 * std::cos(yaw))));
+    glm::mat4 cToPx(1.0f);
+    cToPx[0][0] = 1.5f;
+    cToPx[1][1] = -1.5f;
+    cToPx[3][0] = 40 * 1.5f;
+    cToPx[3][1] = 255 * 1.5f;
+    const glm::mat4 vp =
+        puppet::testing::pixelTransform(kW, kH) * cToPx * glm::inverse(glm::mat4(c.modelMatrix()));
+    DrawList list;
+    list.clearColor = glm::vec4(0, 0, 0, 1);
+    ASSERT_TRUE(c.appendTo(list, vp));
+    constexpr std::uint32_t kEyeQuadId = 3, kPupilId = 4;
+    ASSERT_TRUE(canvas.draw(list, render::Shading::Ids));
+    std::vector<std::uint32_t> ids(kW * kH);
+    for (int y = 0; y < kH; ++y) {
+        for (int x = 0; x < kW; ++x) {
+            ids[static_cast<std::size_t>(y * kW + x)] = idAt(canvas, x, y);
+        }
+    }
+    // The head (a masked group that is not drawn: its first reference, the one that writes 1)
+    // and the eye's whole quad, each drawn alone and unclipped.
+    const auto alone = [&](auto pick) {
+        DrawList one = list;
+        one.commands.clear();
+        for (DrawCmd cmd : list.commands) {
+            if (pick(cmd)) {
+                cmd.stencilTest = cmd.stencilWrite = 0;
+                cmd.clearStencil = false;
+                cmd.id = kHeadId;
+                one.commands.push_back(cmd);
+                break;
+            }
+        }
+        EXPECT_EQ(one.commands.size(), 1u);
+        EXPECT_TRUE(canvas.draw(one, render::Shading::Ids));
+        std::vector<bool> in(kW * kH);
+        for (int y = 0; y < kH; ++y) {
+            for (int x = 0; x < kW; ++x) {
+                in[static_cast<std::size_t>(y * kW + x)] = idAt(canvas, x, y) == kHeadId;
+            }
+        }
+        return in;
+    };
+    const auto head = alone([](const DrawCmd& c) { return c.stencilWrite == 1; });
+    const auto eyeQuad = alone([](const DrawCmd& c) { return c.id == kEyeQuadId; });
+    int pupil = 0, pupilOutsideHead = 0, eyeQuadOutsideHead = 0;
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+        pupil += ids[i] == kPupilId;
+        pupilOutsideHead += ids[i] == kPupilId && !head[i];
+        eyeQuadOutsideHead += eyeQuad[i] && !head[i];
+    }
+    EXPECT_GT(eyeQuadOutsideHead, 10) << "the eye's quad reaches past the head";
+    EXPECT_GT(pupil, 5);
+    EXPECT_EQ(pupilOutsideHead, 0);
+}
+
 }  // namespace
 }  // namespace puppet::scene

@@ -3,7 +3,7 @@
 // A hand-made 2.5D rig for the character tests: the synthetic stick figure of the retargeting
 // tests with one thin quad (2 triangles) along each bone, the joints as shared vertices and ARAP
 // handles, solid-colour textures and, optionally, a head layer with an enclosed, hide-on-back
-// eye that translates between the keyviews.
+// eye that translates between the keyviews (and, with `pupil`, a pupil enclosed in the eye).
 
 #include <array>
 #include <cstdint>
@@ -23,6 +23,7 @@ inline constexpr int kHeadSegment = 7;
 
 struct StickOptions {
     bool parts = true;
+    bool pupil = false;         // a third layer riding on the eye, enclosed in it
     bool orientedFeet = false;  // 4 variants (both feet oriented)
     double width = 12;          // quad width, px
 };
@@ -99,6 +100,9 @@ inline rig::Rig stickRig(const StickOptions& o = {}) {
     r.textures.push_back({solid(64, 64, {90, 90, 90, 255}), {0, 0}});        // 1 back
     r.textures.push_back({solid(60, 50, {200, 200, 200, 255}), {170, 10}});  // 2 head layer
     r.textures.push_back({solid(10, 10, {0, 0, 0, 255}), {195, 30}});        // 3 eye
+    if (o.parts && o.pupil) {
+        r.textures.push_back({solid(4, 6, {0, 200, 250, 255}), {201, 32}});  // 4 pupil
+    }
     rig::View v;
     v.side = Dir::Left;
     v.rootPx = r.rootPx;
@@ -138,6 +142,22 @@ inline rig::Rig stickRig(const StickOptions& o = {}) {
         eye.keyRight[2][0] = 6;
         eye.attachSegment = kHeadSegment;
         v.parts.push_back(eye);
+        if (o.pupil) {
+            rig::PartLayer pupil;  // texture 4, on the eye's right half
+            pupil.partId = 3;
+            pupil.parentLayer = 1;
+            pupil.maskedAncestor = 1;
+            pupil.texture = 4;
+            pupil.anchor = {-0.5, 215.5};
+            pupil.enclosed = true;
+            pupil.hideOnBack = true;
+            pupil.drawn = true;
+            pupil.depth = 2;
+            pupil.keyLeft = glm::dmat3(1.0);
+            pupil.keyRight = glm::dmat3(1.0);
+            pupil.attachSegment = kHeadSegment;
+            v.parts.push_back(pupil);
+        }
     }
     r.views[0] = v;
     v.side = Dir::Right;

@@ -389,19 +389,24 @@ Status Renderer::draw(const scene::DrawList& list, const RenderTarget& target, S
 
     GLuint boundTexture = 0;
     const auto& cmds = list.commands;
+    // A stencil clear waits for the next command that uses the stencil: a hidden part's
+    // reference (a back view hides many) then costs no full-screen clear.
+    bool clearPending = false;
     for (std::size_t i = 0; i < cmds.size();) {
         const scene::DrawCmd& cmd = cmds[i];
-        if (cmd.clearStencil && hasStencil) {
-            glStencilMask(0xff);
-            glClear(GL_STENCIL_BUFFER_BIT);
-            ++m.stats.stencilClears;
-        }
+        clearPending = clearPending || cmd.clearStencil;
         const glm::vec4 color = cmd.tint * cmd.opacity;
         const bool write = cmd.stencilWrite != 0;
         if (!cmd.visible || cmd.indexCount == 0 || (!write && !ids && color == glm::vec4(0.0f))) {
             ++m.stats.skipped;
             ++i;
             continue;
+        }
+        if (clearPending && hasStencil && (write || cmd.stencilTest != 0)) {
+            glStencilMask(0xff);
+            glClear(GL_STENCIL_BUFFER_BIT);
+            ++m.stats.stencilClears;
+            clearPending = false;
         }
         std::uint32_t count = cmd.indexCount;
         std::size_t next = i + 1;

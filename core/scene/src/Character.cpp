@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -28,6 +29,9 @@ glm::dmat2 rotation(double a) {
 
 // Drawings are at most 8192 px a side: an anchor this far out is a broken keyview.
 constexpr double kFarPx = 1e6;
+// Enclosed parts nested deeper than this are clipped by their nearest 16 references only
+// (stencil values 1..16).
+constexpr std::size_t kMaxEnclosureDepth = 16;
 
 // The rest triangle of `v` containing p, via the grid; -1 if none.
 int locate(const VariantOrder& o, const rig::Mesh& m, const dvec2& p, double b[3]) {
@@ -348,39 +352,67 @@ Status Character::appendTo(DrawList& out, const glm::mat4& viewProjection) const
                 continue;
             }
             const std::uint32_t texture = out.addTexture(model_->texture(layer.texture));
+            std::uint8_t clipValue = 0;
             if (layer.enclosed) {
-                // Spec 3.9.4: the nearest masked ancestor into the stencil, then the part tested.
-                const auto refFirst = static_cast<std::uint32_t>(out.indices.size());
-                std::uint32_t refTexture = bodyTexture;
-                const rig::PartLayer* ancestor =
-                    layer.maskedAncestor >= 0
-                        ? &view.parts[static_cast<std::size_t>(layer.maskedAncestor)]
-                        : nullptr;
-                if (ancestor && ancestor->texture >= 0) {
-                    refTexture = out.addTexture(model_->texture(ancestor->texture));
-                    pushQuad(parts_[static_cast<std::size_t>(layer.maskedAncestor)]);
-                } else {
+                // Spec 3.9.4: the part's pixels within its masked ancestor's pixels as shown, so
+                // an ancestor that is enclosed itself is clipped by its own reference first
+                // (a pupil in an eye in a head). The chain, nearest first: masked ancestors
+                // while they are enclosed, ending at a segment (or the whole figure) when a
+                // reference has no mask of its own.
+                std::array<int, kMaxEnclosureDepth> chain{};
+                std::size_t depth = 0;
+                bool segmentBase = false;
+                int baseSegment = -1;
+                const rig::PartLayer* cur = &layer;
+                while (depth < chain.size()) {
+                    const int a = cur->maskedAncestor;
+                    if (a < 0 || view.parts[static_cast<std::size_t>(a)].texture < 0) {
+                        segmentBase = true;
+                        baseSegment = cur->enclosingSegment;
+                        break;
+                    }
+                    chain[depth++] = a;
+                    cur = &view.parts[static_cast<std::size_t>(a)];
+                    if (!cur->enclosed) {
+                        break;
+                    }
+                }
+                // Outermost first: the first reference writes 1 over a cleared stencil, each
+                // next one writes n + 1 where the stencil is n; the part is drawn where it is
+                // the last value.
+                const auto reference = [&](std::uint32_t refTexture, std::uint32_t refFirst) {
+                    DrawCmd ref = command(refTexture, refFirst);
+                    ref.stencilTest = clipValue;
+                    ref.stencilWrite = static_cast<std::uint8_t>(clipValue + 1);
+                    ref.clearStencil = clipValue == 0;
+                    ref.visible = s.visible;
+                    out.commands.push_back(ref);
+                    ++clipValue;
+                };
+                if (segmentBase) {
+                    const auto refFirst = static_cast<std::uint32_t>(out.indices.size());
                     // A segment reference covers its child segments (Rig::segmentWithin).
-                    const auto it = std::lower_bound(o.enclosureIds.begin(), o.enclosureIds.end(),
-                                                     layer.enclosingSegment);
-                    if (layer.enclosingSegment >= 0 && it != o.enclosureIds.end() &&
-                        *it == layer.enclosingSegment) {
+                    const auto it =
+                        std::lower_bound(o.enclosureIds.begin(), o.enclosureIds.end(), baseSegment);
+                    if (baseSegment >= 0 && it != o.enclosureIds.end() && *it == baseSegment) {
                         pushTriangles(o.enclosureTriangles[static_cast<std::size_t>(
                             it - o.enclosureIds.begin())]);
                     } else {
                         pushTriangles(order);
                     }
+                    reference(bodyTexture, refFirst);
                 }
-                DrawCmd ref = command(refTexture, refFirst);
-                ref.stencilWrite = 1;
-                ref.clearStencil = true;
-                ref.visible = s.visible;
-                out.commands.push_back(ref);
+                for (std::size_t i = depth; i-- > 0;) {
+                    const auto a = static_cast<std::size_t>(chain[i]);
+                    const auto refFirst = static_cast<std::uint32_t>(out.indices.size());
+                    pushQuad(parts_[a]);
+                    reference(out.addTexture(model_->texture(view.parts[a].texture)), refFirst);
+                }
             }
             const auto partFirst = static_cast<std::uint32_t>(out.indices.size());
             pushQuad(s);
             DrawCmd c = command(texture, partFirst);
-            c.stencilTest = layer.enclosed ? 1 : 0;
+            c.stencilTest = clipValue;
             c.visible = s.visible;
             c.id = static_cast<std::uint32_t>(layer.partId) + 1;
             out.commands.push_back(c);
