@@ -268,6 +268,21 @@ TEST(Understand, RefusalsSayWhy) {
     EXPECT_EQ(bl.error().code, Errc::BadImage);
     EXPECT_NE(bl.error().message.find("blurred"), std::string::npos) << bl.error().message;
     EXPECT_FALSE(understand(cv::Mat3b()));
+    // A single pen line across the page (it used to be meshed for 20 s) and a photo of a sliver
+    // (its page preview lost its proportions and OpenCV threw).
+    cv::Mat3b line = testing::blankPage({900, 1200});
+    cv::line(line, {80, 600}, {820, 600}, cv::Scalar(40, 40, 40), 12);
+    auto l = understand(line);
+    ASSERT_FALSE(l);
+    EXPECT_EQ(l.error().code, Errc::NoFigure);
+    EXPECT_NE(l.error().message.find("line"), std::string::npos) << l.error().message;
+    for (const cv::Size sliver : {cv::Size(2, 16384), cv::Size(40, 3000), cv::Size(3000, 200)}) {
+        auto v = understand(cv::Mat3b(sliver, cv::Vec3b(230, 230, 230)));
+        ASSERT_FALSE(v) << sliver;
+        EXPECT_EQ(v.error().code, Errc::BadImage) << sliver;
+        EXPECT_NE(v.error().message.find("too small or too narrow"), std::string::npos)
+            << v.error().message;
+    }
 }
 
 // --- the predecessor's characters ------------------------------------------------------------

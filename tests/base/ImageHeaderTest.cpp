@@ -99,6 +99,23 @@ TEST(ImageHeader, DamagedHeadersAreCorrupt) {
     EXPECT_EQ(encodedImageSize(zeroSize).error().code, Errc::Corrupt);
 }
 
+TEST(ImageHeader, AJpegIsCompleteOnlyWithItsEndMarker) {
+    // SOI, a segment, SOS, entropy data holding a stuffed 0xFF00 and a restart marker, EOI.
+    Bytes jpg = jpegHeader(8, 8);
+    jpg.insert(jpg.end(), {0x12, 0xFF, 0x00, 0x34, 0xFF, 0xD0, 0x56, 0xFF, 0xD9});
+    EXPECT_TRUE(jpegComplete(jpg));
+    for (std::size_t cut : {jpg.size() - 1, jpg.size() - 2, jpg.size() - 5}) {
+        const Bytes shorter(jpg.begin(), jpg.begin() + static_cast<std::ptrdiff_t>(cut));
+        const auto st = jpegComplete(shorter);
+        ASSERT_FALSE(st) << cut;
+        EXPECT_EQ(st.error().code, Errc::Corrupt);
+    }
+    // An EOI inside an APP segment (an EXIF thumbnail's) does not end the file.
+    Bytes thumb = {0xFF, 0xD8, 0xFF, 0xE1, 0x00, 0x06, 0xFF, 0xD8, 0xFF, 0xD9};
+    EXPECT_FALSE(jpegComplete(thumb));
+    EXPECT_EQ(jpegComplete(pngHeader(4, 4)).error().code, Errc::Unsupported);
+}
+
 TEST(ImageHeader, OtherFormatsAreUnsupported) {
     const Bytes text = {'h', 'e', 'l', 'l', 'o', ' ', 'w', 'o', 'r', 'l', 'd'};
     EXPECT_EQ(sniffImageFormat(text), ImageFormat::Other);

@@ -111,6 +111,75 @@ TEST(Figure, TheFigureIsChosenAmongOtherMarks) {
     EXPECT_GT(iou(fig->mask, t.mask), 0.85);
     EXPECT_GE(fig->marks, 3);
     EXPECT_EQ(fig->mask(90, 90 + 40), 0) << "the sun is not the figure";
+    EXPECT_FALSE(fig->secondFigure) << "small marks beside the figure are not a second one";
+    EXPECT_FALSE(fig->leavesPaper);
+}
+
+TEST(Figure, TwoFiguresAreNoticed) {
+    // Two children on one sheet: the larger is taken, and the second is said.
+    cv::Mat3b page = blankPage({1000, 800});
+    FigureSpec a;
+    a.top = {280, 120};
+    a.height = 600;
+    FigureSpec b = a;
+    b.top = {720, 160};
+    b.height = 540;
+    testing::FigureTruth ta;
+    ta = drawFigure(page, a);
+    (void)drawFigure(page, b);
+    const auto fig = segmentFigure(page);
+    ASSERT_TRUE(fig) << fig.error().message;
+    EXPECT_TRUE(fig->secondFigure);
+    EXPECT_GT(iou(fig->mask, ta.mask), 0.8) << "the larger one (drawn smaller than the others)";
+}
+
+TEST(Figure, AFigureRunningOffThePaperIsNoticed) {
+    // The paper ends at y = 700 (a sheet seen whole, its lower edge in the photo): the legs run
+    // over it.
+    FigureSpec f = standard();
+    cv::Mat3b page = pageWith(f);
+    cv::Mat1b paper(page.size(), std::uint8_t{0});
+    paper(cv::Rect(20, 20, page.cols - 40, 680)).setTo(255);
+    const auto cut = segmentFigure(page, paper);
+    ASSERT_TRUE(cut) << cut.error().message;
+    EXPECT_TRUE(cut->leavesPaper);
+    paper.setTo(0);
+    paper(cv::Rect(20, 20, page.cols - 40, page.rows - 40)).setTo(255);
+    const auto whole = segmentFigure(page, paper);
+    ASSERT_TRUE(whole) << whole.error().message;
+    EXPECT_FALSE(whole->leavesPaper);
+}
+
+TEST(Figure, ALineIsNotAFigure) {
+    for (const int thick : {2, 12}) {
+        cv::Mat3b page = blankPage({800, 1000});
+        cv::line(page, {60, 500}, {740, 500}, cv::Scalar(40, 40, 40), thick);
+        const auto fig = segmentFigure(page);
+        ASSERT_FALSE(fig) << thick;
+        EXPECT_EQ(fig.error().code, Errc::NoFigure);
+        EXPECT_NE(fig.error().message.find("line"), std::string::npos) << fig.error().message;
+    }
+}
+
+TEST(Figure, SpeckleIsRefused) {
+    // A dim blank page's sensor noise or a speckled paper: dark specks everywhere, which the
+    // closing would join into one page-wide mark.
+    for (const double density : {0.02, 0.05}) {
+        cv::Mat3b page = blankPage({800, 1000});
+        std::mt19937 rng(7);
+        std::bernoulli_distribution dark(density);
+        for (int y = 0; y < page.rows; ++y) {
+            for (int x = 0; x < page.cols; ++x) {
+                if (dark(rng)) {
+                    page(y, x) = cv::Vec3b(70, 70, 70);
+                }
+            }
+        }
+        const auto fig = segmentFigure(page);
+        ASSERT_FALSE(fig) << density;
+        EXPECT_EQ(fig.error().code, Errc::NoFigure);
+        EXPECT_NE(fig.error().message.find("speckle"), std::string::npos) << fig.error().message;
+    }
 }
 
 TEST(Figure, BlankPageIsRefused) {

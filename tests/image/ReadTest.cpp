@@ -135,6 +135,49 @@ TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
     std::filesystem::remove(path);
 }
 
+TEST(Read, AJpegCutShortIsRefused) {
+    // The first half of a photo decodes without an error, its lower half smeared from the last
+    // row: a copy or a transfer that stopped. Data after the end marker (phones append some)
+    // is fine.
+    cv::Mat3b img(240, 320);
+    cv::randu(img, cv::Scalar::all(0), cv::Scalar::all(256));
+    std::vector<std::uint8_t> jpg;
+    ASSERT_TRUE(cv::imencode(".jpg", img, jpg));
+    std::vector<std::uint8_t> half(jpg.begin(),
+                                   jpg.begin() + static_cast<std::ptrdiff_t>(jpg.size() / 2));
+    expectBadImage("half.jpg", half, "cut short");
+    std::vector<std::uint8_t> appended = jpg;
+    appended.insert(appended.end(), {'M', 'o', 't', 'i', 'o', 'n', 0xFF, 0xD8, 0x00});
+    const auto path = temp("appended.jpg");
+    writeBytes(path, appended);
+    const auto r = readImage(path);
+    std::filesystem::remove(path);
+    ASSERT_TRUE(r) << r.error().message;
+    EXPECT_EQ(r->size(), img.size());
+}
+
+TEST(Read, MoreThanTheMegapixelLimitIsRefusedBeforeDecoding) {
+    // 10000 x 9000 is within the side limit but 90 megapixels.
+    std::vector<std::uint8_t> jpg;
+    cv::imencode(".jpg", cv::Mat3b(16, 16, cv::Vec3b(90, 90, 90)), jpg);
+    std::size_t sof = 2;
+    while (sof + 9 < jpg.size() && !(jpg[sof] == 0xFF && jpg[sof + 1] == 0xC0)) {
+        sof += 2 + static_cast<std::size_t>((jpg[sof + 2] << 8) | jpg[sof + 3]);
+    }
+    ASSERT_LT(sof + 9, jpg.size());
+    jpg[sof + 5] = 9000 >> 8;
+    jpg[sof + 6] = 9000 & 0xFF;
+    jpg[sof + 7] = 10000 >> 8;
+    jpg[sof + 8] = 10000 & 0xFF;
+    const auto path = temp("90mpx.jpg");
+    writeBytes(path, jpg);
+    const auto r = readImage(path);
+    std::filesystem::remove(path);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, Errc::TooLarge);
+    EXPECT_NE(r.error().message.find("megapixels"), std::string::npos) << r.error().message;
+}
+
 TEST(Read, AFileOverTheByteLimitIsRefusedUnread) {
     const auto path = temp("big.png");
     std::vector<std::uint8_t> png;

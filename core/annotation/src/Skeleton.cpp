@@ -545,7 +545,11 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
         return fail(Errc::NoFigure, "the figure mask is empty");
     }
     const cv::Rect box = cv::boundingRect(mask);
-    const double s = options.workHeight / static_cast<double>(std::max(1, box.height));
+    // The box's height to workHeight, its width to at most 4 workHeight (a flat mark scaled by
+    // its height alone would be tens of thousands of pixels wide).
+    const double s =
+        std::min(options.workHeight / static_cast<double>(std::max(1, box.height)),
+                 4.0 * options.workHeight / static_cast<double>(std::max(1, box.width)));
     const int pad = 3;
     const cv::Size ws(std::max(1, static_cast<int>(std::lround(box.width * s))),
                       std::max(1, static_cast<int>(std::lround(box.height * s))));

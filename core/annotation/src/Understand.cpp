@@ -34,10 +34,9 @@ cv::Point2d toImage(const Annotation& a, glm::dvec2 p) {
     return apply(a.source.drawingToImage, {p.x, p.y});
 }
 
-Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions& o) {
-    if (image.empty()) {
-        return fail(Errc::InvalidArgument, "the image is empty");
-    }
+namespace {
+
+Result<Understanding> understandImage(const cv::Mat3b& image, const UnderstandOptions& o) {
     Understanding u;
     const auto start = Clock::now();
     auto t = start;
@@ -91,10 +90,21 @@ Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions
     }
     const cv::Rect box = fig->box;
     const cv::Rect workRect({0, 0}, work.size());
-    if (page->kind != image::PageKind::Cropped || page->cutOff) {
-        if ((box & cv::Rect(1, 1, work.cols - 2, work.rows - 2)) != box) {
-            u.warnings.push_back("figure cut off: it touches the edge of the page or photo");
-        }
+    // The paper's rim is left out of the paper mask, so a figure running off a sheet seen whole
+    // ends short of the photo's edge: segmentFigure tells (it leaves the paper), and a person
+    // should look.
+    if (fig->leavesPaper) {
+        u.warnings.push_back("figure cut off: it runs off the edge of the page");
+        u.doubtful = true;
+    } else if ((page->kind != image::PageKind::Cropped || page->cutOff) &&
+               (box & cv::Rect(1, 1, work.cols - 2, work.rows - 2)) != box) {
+        u.warnings.push_back("figure cut off: it touches the edge of the page or photo");
+    }
+    // Said, not asked about: a figure's balloon or a framed picture beside it scores as high
+    // (the fair-kids photo char4), and the child should not wait on a check for it.
+    if (fig->secondFigure) {
+        u.warnings.push_back(
+            "two figures? another drawing on the page is nearly as big; the larger is used");
     }
     u.ms.figure = msSince(t);
 
@@ -165,12 +175,46 @@ Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions
     }
     u.ms.cues = msSince(t);
 
+    // Joints that came out on top of each other: a mark too thin or too small to be a figure.
+    if (shortBone(a)) {
+        return fail(Errc::NoFigure,
+                    "no arms and legs could be found: the drawing is too thin or too small "
+                    "(draw a bigger figure with a body)");
+    }
     if (auto ok = validate(a); !ok) {
         return fail(Errc::Internal,
                     "the understood drawing does not validate: " + ok.error().message);
     }
     u.ms.total = std::chrono::duration<double, std::milli>(Clock::now() - start).count();
     return u;
+}
+
+}  // namespace
+
+Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions& o) {
+    if (image.empty()) {
+        return fail(Errc::InvalidArgument, "the image is empty");
+    }
+    // A photo of a page is never this small or this narrow (and the page search's preview would
+    // lose its proportions).
+    constexpr int kMinSide = 64;
+    constexpr int kMaxAspect = 10;
+    const int shortSide = std::min(image.cols, image.rows);
+    const int longSide = std::max(image.cols, image.rows);
+    if (shortSide < kMinSide || longSide > kMaxAspect * shortSide) {
+        return fail(Errc::BadImage, "the photo is " + std::to_string(image.cols) + "x" +
+                                        std::to_string(image.rows) +
+                                        " px: too small or too narrow to show a page");
+    }
+    // What a library can still throw (OpenCV on an image it cannot take, memory) is an answer
+    // too: the kiosk shows a picture, the command line a message.
+    try {
+        return understandImage(image, o);
+    } catch (const cv::Exception& e) {
+        return fail(Errc::Internal, std::string("understanding failed in OpenCV: ") + e.what());
+    } catch (const std::bad_alloc&) {
+        return fail(Errc::Internal, "understanding ran out of memory");
+    }
 }
 
 cv::Mat1b maskInImage(const Annotation& a, cv::Size imageSize) {

@@ -128,6 +128,17 @@ double jointTolerancePx(const cv::Mat1b& figureMask) {
     return std::max(4.0, 0.03 * box.height);
 }
 
+std::optional<Joint> shortBone(const Annotation& a) {
+    for (Joint j : kDrivenBones) {
+        const auto c = static_cast<std::size_t>(index(j));
+        const auto p = static_cast<std::size_t>(kJointParent[c]);
+        if (glm::length(a.joints[c] - a.joints[p]) < kMinBonePx) {
+            return j;
+        }
+    }
+    return std::nullopt;
+}
+
 Status validate(const Annotation& a) {
     // --- the drawing and the figure mask -----------------------------------------------------
     if (a.image.empty()) {
@@ -189,16 +200,11 @@ Status validate(const Annotation& a) {
 
     // A driven bone needs a length to show a direction (spec 3.5); a joint dragged onto its
     // parent would give a rig that cannot be played.
-    for (Joint j : kDrivenBones) {
-        const auto c = static_cast<std::size_t>(index(j));
-        const auto p = static_cast<std::size_t>(kJointParent[c]);
-        if (glm::length(a.joints[c] - a.joints[p]) < kMinBonePx) {
-            return fail(Errc::Corrupt, "joint " + std::string(name(j)) + ": it is on " +
-                                           std::string(kJointNames[p]) +
-                                           " (a bone must be at least " +
-                                           std::to_string(static_cast<int>(kMinBonePx)) +
-                                           " px long)");
-        }
+    if (const auto j = shortBone(a)) {
+        const auto p = static_cast<std::size_t>(kJointParent[static_cast<std::size_t>(index(*j))]);
+        return fail(Errc::Corrupt, "joint " + std::string(name(*j)) + ": it is on " +
+                                       std::string(kJointNames[p]) + " (a bone must be at least " +
+                                       std::to_string(static_cast<int>(kMinBonePx)) + " px long)");
     }
 
     // --- feet --------------------------------------------------------------------------------

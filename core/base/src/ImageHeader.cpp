@@ -37,8 +37,8 @@ Result<ImageSize> jpegSize(std::span<const std::uint8_t> b) {
     std::optional<ImageSize> size;
     while (pos + 4 <= b.size()) {
         if (b[pos] != 0xFF) {
-            return fail(Errc::Corrupt, "damaged headers: no JPEG marker at byte " +
-                                           std::to_string(pos));
+            return fail(Errc::Corrupt,
+                        "damaged headers: no JPEG marker at byte " + std::to_string(pos));
         }
         const std::uint8_t marker = b[pos + 1];
         if (marker == 0xFF) {
@@ -78,7 +78,60 @@ Result<ImageSize> jpegSize(std::span<const std::uint8_t> b) {
     return fail(Errc::Corrupt, "a JPEG without a start of scan");
 }
 
+// The length of the segment at `pos` (its marker at pos + 1), or 0 when it runs past the end.
+std::size_t segmentLength(std::span<const std::uint8_t> b, std::size_t pos) {
+    if (pos + 4 > b.size()) {
+        return 0;
+    }
+    const auto len = static_cast<std::size_t>(be16(b, pos + 2));
+    return len >= 2 && pos + 2 + len <= b.size() ? len : 0;
+}
+
 }  // namespace
+
+Status jpegComplete(std::span<const std::uint8_t> b) {
+    if (sniffImageFormat(b) != ImageFormat::Jpeg) {
+        return fail(Errc::Unsupported, "not a JPEG");
+    }
+    // Segments are skipped by their length (an EXIF thumbnail's own markers stay inside its
+    // APP1); entropy-coded data runs to the next marker that is not a stuffed 0xFF00 or a
+    // restart. Whatever follows the EOI (a phone's appended data) is not looked at.
+    std::size_t pos = 2;
+    bool inScan = false;
+    while (pos + 1 < b.size()) {
+        if (b[pos] != 0xFF) {
+            if (!inScan) {
+                return fail(Errc::Corrupt,
+                            "damaged JPEG: no marker at byte " + std::to_string(pos));
+            }
+            ++pos;
+            continue;
+        }
+        const std::uint8_t m = b[pos + 1];
+        if (m == 0xD9) {
+            return {};
+        }
+        if (m == 0xFF) {
+            ++pos;  // fill byte
+            continue;
+        }
+        if (m == 0x00 || m == 0x01 || (m >= 0xD0 && m <= 0xD8)) {
+            if (!inScan && m == 0x00) {
+                return fail(Errc::Corrupt, "damaged JPEG: a stuffed byte outside a scan");
+            }
+            pos += 2;  // stuffed data, TEM, restarts
+            continue;
+        }
+        const std::size_t len = segmentLength(b, pos);
+        if (len == 0) {
+            break;
+        }
+        pos += 2 + len;
+        inScan = m == 0xDA;
+    }
+    return fail(Errc::Corrupt, "the JPEG is cut short: it ends before its end-of-image marker (" +
+                                   std::to_string(b.size()) + " bytes)");
+}
 
 ImageFormat sniffImageFormat(std::span<const std::uint8_t> b) {
     if (b.size() >= 8 && std::equal(kPngSignature, kPngSignature + 8, b.begin())) {

@@ -79,6 +79,26 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
                         "% of the paper is marked");
     }
 
+    // Sensor noise on a blank or dim page, dithering, a speckled paper: ink made of specks, which
+    // the closing below would join into one page-wide "figure". Strokes are long pieces.
+    {
+        cv::Mat pieceLabels, pieces, pieceCentres;
+        const int m =
+            cv::connectedComponentsWithStats(ink, pieceLabels, pieces, pieceCentres, 8, CV_32S);
+        double specks = 0, total = 0;
+        for (int i = 1; i < m; ++i) {
+            const int area = pieces.at<int>(i, cv::CC_STAT_AREA);
+            total += area;
+            specks += area <= o.speckAreaPx ? area : 0;
+        }
+        if (total > 0 && specks > o.maxSpeckFraction * total) {
+            return fail(Errc::NoFigure,
+                        "this looks like speckle or noise, not a drawing: " +
+                            std::to_string(static_cast<int>(std::lround(100 * specks / total))) +
+                            "% of the marks are specks (more light, a smoother paper)");
+        }
+    }
+
     cv::Mat1b marks;
     const cv::Mat k3 = cv::getStructuringElement(cv::MORPH_RECT, {3, 3});
     cv::morphologyEx(ink, marks, cv::MORPH_CLOSE, k3, {-1, -1}, o.closeIterations);
@@ -94,7 +114,8 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
         cv::erode(valid, validInner, k3, {-1, -1}, 3);
     }
     int best = -1;
-    double bestScore = 0.0;
+    double bestScore = 0.0, secondScore = 0.0;
+    bool bestOffPaper = false;
     for (int i = 1; i < n; ++i) {
         const double area = stats.at<int>(i, cv::CC_STAT_AREA);
         if (area < minArea) {
@@ -124,23 +145,40 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
             }
         }
         // Cut by the frame or leaving the paper: most likely the table, a hand or the edge.
-        bool border = x <= 1 || y <= 1 || x + w >= size.width - 1 || y + h >= size.height - 1;
-        if (!border && !validInner.empty()) {
+        const bool atFrame =
+            x <= 1 || y <= 1 || x + w >= size.width - 1 || y + h >= size.height - 1;
+        bool offPaper = false;
+        if (!validInner.empty()) {
             const cv::Rect r(x, y, w, h);
             const cv::Mat1b outside = eval((labels(r) == i) & ~validInner(r));
-            border = cv::countNonZero(outside) > 0;
+            offPaper = cv::countNonZero(outside) > 0;
         }
+        const bool border = atFrame || offPaper;
         if (border) {
             score *= 0.35;
         }
         if (score > bestScore) {
+            secondScore = bestScore;
             bestScore = score;
             best = i;
+            bestOffPaper = offPaper;
+        } else if (score > secondScore) {
+            secondScore = score;
         }
     }
     if (best < 0) {
         return fail(Errc::NoFigure, "the page is blank: no drawing was found on it");
     }
+    {
+        const int w = stats.at<int>(best, cv::CC_STAT_WIDTH);
+        const int h = stats.at<int>(best, cv::CC_STAT_HEIGHT);
+        if (std::min(w, h) < 0.05 * std::max(w, h)) {
+            return fail(Errc::NoFigure, "this looks like a line, not a figure");
+        }
+    }
+    // Another mark nearly as big and as central: two figures, or a figure in pieces.
+    fig.secondFigure = secondScore >= o.secondFigureScore * bestScore;
+    fig.leavesPaper = bestOffPaper;
     const cv::Mat1b comp = eval(labels == best);
 
     // Fill the inside: the holes of the figure, plus those that close when small gaps in its

@@ -22,11 +22,17 @@ bool isPngWithAlpha(std::span<const std::uint8_t> head) {
            (head[25] == 4 || head[25] == 6);
 }
 
-Status checkSide(const std::filesystem::path& path, int w, int h, int maxSide) {
-    if (w > maxSide || h > maxSide) {
+Status checkSide(const std::filesystem::path& path, int w, int h, const DecodeLimits& limits) {
+    if (w > limits.maxSide || h > limits.maxSide) {
         return fail(Errc::TooLarge, path.string() + ": " + std::to_string(w) + "x" +
                                         std::to_string(h) + " is larger than " +
-                                        std::to_string(maxSide) + " px on a side");
+                                        std::to_string(limits.maxSide) + " px on a side");
+    }
+    if (static_cast<std::uint64_t>(w) * static_cast<std::uint64_t>(h) > limits.maxPixels) {
+        return fail(Errc::TooLarge, path.string() + ": " + std::to_string(w) + "x" +
+                                        std::to_string(h) + " is more than " +
+                                        std::to_string(limits.maxPixels / 1000000) +
+                                        " megapixels (a smaller photo does as well)");
     }
     return {};
 }
@@ -92,8 +98,13 @@ Result<cv::Mat> decodeBytes(const std::filesystem::path& path,
         }
         return fail(Errc::BadImage, path.string() + ": " + size.error().message);
     }
-    if (auto st = checkSide(path, size->width, size->height, limits.maxSide); !st) {
+    if (auto st = checkSide(path, size->width, size->height, limits); !st) {
         return tl::unexpected(st.error());
+    }
+    if (sniffImageFormat(bytes) == ImageFormat::Jpeg) {
+        if (auto st = jpegComplete(bytes); !st) {
+            return fail(Errc::BadImage, path.string() + ": " + st.error().message);
+        }
     }
     cv::Mat img;
     try {
@@ -106,7 +117,7 @@ Result<cv::Mat> decodeBytes(const std::filesystem::path& path,
             Errc::BadImage,
             path.string() + ": cannot decode it as an image (not a photo or a damaged file)");
     }
-    if (auto st = checkSide(path, img.cols, img.rows, limits.maxSide); !st) {
+    if (auto st = checkSide(path, img.cols, img.rows, limits); !st) {
         return tl::unexpected(st.error());
     }
     return img;

@@ -6,6 +6,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -29,6 +30,9 @@ inline constexpr int kMaxParts = 256;
 inline constexpr std::size_t kMaxLabelLength = 64;
 // The shortest drawn bone the pose can drive (px): a joint closer to its parent is refused.
 inline constexpr double kMinBonePx = 1.0;
+
+// The distal joint of the first driven bone shorter than kMinBonePx, if any.
+std::optional<Joint> shortBone(const Annotation& a);
 
 // How far a joint may lie outside the figure mask (drawing px): max(4 px, 3% of the mask's
 // height). Thin limbs drawn with one pencil line put joints on the line's edge.

@@ -41,7 +41,8 @@ struct Understanding {
     Annotation annotation;  // drawing px; validated
     image::PageKind pageKind = image::PageKind::Cropped;
     std::vector<std::string> warnings;  // problems that did not stop it ("page cut off", ...)
-    double confidence = 0.0;            // of the biped skeleton, 0..1 (SkeletonFit)
+    bool doubtful = false;    // a warning a person should look at (the figure runs off the page)
+    double confidence = 0.0;  // of the biped skeleton, 0..1 (SkeletonFit)
     std::string skeletonNote;
     std::vector<std::vector<cv::Point2d>> axis;  // medial axis, drawing px (for the overlay)
     StageTimes ms;

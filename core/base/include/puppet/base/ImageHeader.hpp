@@ -25,4 +25,9 @@ ImageFormat sniffImageFormat(std::span<const std::uint8_t> bytes);
 // or JPEG whose headers are damaged or give no size). Allocates only to report an error.
 Result<ImageSize> encodedImageSize(std::span<const std::uint8_t> bytes);
 
+// Whether a JPEG's data reaches its end-of-image marker: a file cut short (a copy or a transfer
+// that stopped) decodes without an error into a picture whose lower part is smeared. Errors:
+// Unsupported (not a JPEG), Corrupt (cut short, or damaged markers).
+Status jpegComplete(std::span<const std::uint8_t> bytes);
+
 }  // namespace puppet

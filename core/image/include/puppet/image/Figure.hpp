@@ -25,20 +25,26 @@ struct FigureOptions {
     double maxInkFraction = 0.30;      // more ink than this on the paper: noise or texture
     double minFigureFraction = 0.08;   // the figure's box must span 8% of the longer side
     int maxScribbleLoops = 45;         // more small closed loops than this: a scribble
+    double secondFigureScore = 0.5;    // another mark scoring this much of the figure's: two
+    double maxSpeckFraction = 0.5;     // more of the ink in specks than this: noise
+    int speckAreaPx = 6;               // an ink piece this small (raw threshold) is a speck
 };
 
 struct Figure {
-    cv::Mat1b mask;            // page size, figure = 255, one 8-connected piece, holes filled
-    cv::Mat1b ink;             // page size, the thresholded ink before morphology (all marks)
-    cv::Rect box;              // the mask's bounding box
-    int marks = 0;             // how many separate marks were considered
-    double inkFraction = 0.0;  // ink pixels / paper pixels
-    int loops = 0;             // small closed loops in the figure's ink (scribble measure)
+    cv::Mat1b mask;             // page size, figure = 255, one 8-connected piece, holes filled
+    cv::Mat1b ink;              // page size, the thresholded ink before morphology (all marks)
+    cv::Rect box;               // the mask's bounding box
+    int marks = 0;              // how many separate marks were considered
+    double inkFraction = 0.0;   // ink pixels / paper pixels
+    int loops = 0;              // small closed loops in the figure's ink (scribble measure)
+    bool secondFigure = false;  // another mark scored nearly as high (two figures?)
+    bool leavesPaper = false;   // the figure runs up to the paper's edge (cut off by it?)
 };
 
 // `page`: lighting-normalized BGR; `paper` (optional): 255 where the sheet is.
 // Errors: Errc::NoFigure with a reason for people ("the page is blank", "this looks like
-// noise", "this looks like a scribble", "the marks are too small to be a figure").
+// noise", "this looks like speckle", "this looks like a line", "this looks like a scribble",
+// "the marks are too small to be a figure").
 Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper = {},
                              const FigureOptions& options = {});
 
