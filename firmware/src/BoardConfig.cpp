@@ -439,13 +439,15 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     if (top.has("kiosk")) {
         Obj d = top.sub("kiosk");
         BehaviourSettings& s = c.kiosk;
-        PUPPET_TRY(
-            d.check({"check_screen", "check_timeout_ms", "show_min_ms", "idle_timeout_ms",
-                     "scan_timeout_ms", "problem_timeout_ms", "auto_capture", "steady_ms",
-                     "clip_set", "attract_characters", "confidence", "watchdog_ms", "drawing_px"}));
+        PUPPET_TRY(d.check({"check_screen", "check_timeout_ms", "show_min_ms", "idle_timeout_ms",
+                            "scan_timeout_ms", "problem_timeout_ms", "understand_timeout_ms",
+                            "auto_capture", "steady_ms", "clip_set", "attract_characters",
+                            "confidence", "watchdog_ms", "drawing_px"}));
         PUPPET_TRY(d.get("drawing_px", s.drawingPx));
-        if (s.drawingPx < 128 || s.drawingPx > 4096) {
-            return fail(Errc::ParseError, "board.json: kiosk.drawing_px: must be 128..4096");
+        // At 2048 a rig's textures (the page, front and back of each feet variant) stay well
+        // within what a rig file holds (64 Mpx), so every character saved loads again.
+        if (s.drawingPx < 128 || s.drawingPx > 2048) {
+            return fail(Errc::ParseError, "board.json: kiosk.drawing_px: must be 128..2048");
         }
         PUPPET_TRY(d.get("check_screen", s.checkScreen));
         PUPPET_TRY(d.get("check_timeout_ms", s.checkTimeoutMs));
@@ -453,6 +455,7 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
         PUPPET_TRY(d.get("idle_timeout_ms", s.idleTimeoutMs));
         PUPPET_TRY(d.get("scan_timeout_ms", s.scanTimeoutMs));
         PUPPET_TRY(d.get("problem_timeout_ms", s.problemTimeoutMs));
+        PUPPET_TRY(d.get("understand_timeout_ms", s.understandTimeoutMs));
         PUPPET_TRY(d.get("auto_capture", s.autoCapture));
         PUPPET_TRY(d.get("steady_ms", s.steadyMs));
         PUPPET_TRY(d.get("clip_set", s.clipSet));
@@ -464,7 +467,7 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
                                               "\" is not auto, always or never");
         }
         for (int ms : {s.checkTimeoutMs, s.showMinMs, s.idleTimeoutMs, s.scanTimeoutMs,
-                       s.problemTimeoutMs, s.steadyMs}) {
+                       s.problemTimeoutMs, s.understandTimeoutMs, s.steadyMs}) {
             if (ms < 100 || ms > 3'600'000) {
                 return fail(Errc::ParseError,
                             "board.json: kiosk: every *_ms time must be 100..3600000");

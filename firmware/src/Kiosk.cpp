@@ -784,7 +784,15 @@ void Kiosk::Impl::tick() {
             }
             break;
         case State::Understanding:
-            break;  // the worker always answers
+            // The worker always answers, but a drawing that takes this long (a page of fine
+            // hatching meshed very finely) must not hold the child: the late answer is dropped.
+            if (since(stateSince) >= milliseconds(k.understandTimeoutMs)) {
+                showProblem(ProblemKind::Internal,
+                            "understanding took longer than " +
+                                std::to_string(k.understandTimeoutMs) + " ms",
+                            State::Scan);
+            }
+            break;
         case State::Check:
             if (!check.rebuilding && check.dragJoint < 0 &&
                 since(std::max(lastInput, stateSince)) >= milliseconds(k.checkTimeoutMs)) {
@@ -902,6 +910,7 @@ void Kiosk::Impl::onStill(std::uint64_t serial, Result<drivers::Frame> still) {
                 warn += "; warning: " + w;
             }
             const double confidence = u->confidence;
+            const bool doubtful = u->doubtful;
             auto c = buildCharacter(std::move(u->annotation), nm, confidence);
             prog->store(2);
             const double total =
@@ -914,8 +923,8 @@ void Kiosk::Impl::onStill(std::uint64_t serial, Result<drivers::Frame> still) {
                 c ? Result<std::shared_ptr<CharacterAsset>>(
                         std::shared_ptr<CharacterAsset>(std::move(*c)))
                   : Result<std::shared_ptr<CharacterAsset>>(tl::unexpected(c.error()));
-            l->post([this, serial, r = std::move(r), detail]() mutable {
-                onUnderstood(serial, std::move(r), detail);
+            l->post([this, serial, r = std::move(r), detail, doubtful]() mutable {
+                onUnderstood(serial, std::move(r), detail, doubtful);
             });
         },
         [this, serial, l = loop.get()](const std::string& what) {
@@ -929,7 +938,7 @@ void Kiosk::Impl::onStill(std::uint64_t serial, Result<drivers::Frame> still) {
 }
 
 void Kiosk::Impl::onUnderstood(std::uint64_t serial, Result<std::shared_ptr<CharacterAsset>> r,
-                               std::string detail) {
+                               std::string detail, bool doubtful) {
     if (serial != captureSerial || state != State::Understanding) {
         if (r) {
             retire(std::move(*r));
@@ -945,11 +954,13 @@ void Kiosk::Impl::onUnderstood(std::uint64_t serial, Result<std::shared_ptr<Char
     keepForAttract(std::move(current));
     current = std::move(*r);
     const std::string& mode = opt.board.kiosk.checkScreen;
-    const bool sure = current->confidence >= opt.board.kiosk.confidence;
+    // A figure running off the page: a person should look.
+    const bool sure = current->confidence >= opt.board.kiosk.confidence && !doubtful;
     showDetail = detail;
     if (mode == "always" || (mode == "auto" && !sure)) {
-        enterCheck(sure ? "the board asks for a check; " + detail
-                        : "not sure of the figure; " + detail);
+        enterCheck(sure       ? "the board asks for a check; " + detail
+                   : doubtful ? "a warning to look at; " + detail
+                              : "not sure of the figure; " + detail);
     } else {
         startShow();
     }

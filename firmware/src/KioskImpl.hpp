@@ -126,7 +126,7 @@ struct Kiosk::Impl {
     void capture(const std::string& why);
     void onStill(std::uint64_t serial, Result<drivers::Frame> still);
     void onUnderstood(std::uint64_t serial, Result<std::shared_ptr<CharacterAsset>> result,
-                      std::string detail);
+                      std::string detail, bool doubtful = false);
     void startShow();
     void nextClip();
     void turnView();

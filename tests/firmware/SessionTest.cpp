@@ -210,6 +210,39 @@ TEST_P(PowerCut, WhileTheGalleryIsWrittenEveryEarlierCharacterSurvives) {
 
 INSTANTIATE_TEST_SUITE_P(AtSyscall, PowerCut, ::testing::Values(1, 3, 5));
 
+TEST(KioskSession, AnUnderstandingThatTakesTooLongGivesTheChildAWayBack) {
+    // The board's understand_timeout_ms at its least (100 ms, less than any photo takes): the
+    // problem picture comes, the late answer is dropped, and the kiosk goes on.
+    const fs::path photo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(photo)) << photo;
+    const auto dir = freshDir("slow");
+    std::string json = readAll(sourceDir() / "board" / "sim" / "board.json");
+    json = std::regex_replace(json, std::regex("\"understand_timeout_ms\": 30000"),
+                              "\"understand_timeout_ms\": 100");
+    json = std::regex_replace(json, std::regex("\"\\$\\{build_assets\\}\""),
+                              "\"" + std::string(PUPPET_TEST_ASSETS_DIR) + "\"");
+    ASSERT_NE(json.find("\"understand_timeout_ms\": 100"), std::string::npos);
+    fs::create_directories(dir / "board");
+    {
+        std::ofstream f(dir / "board" / "board.json");
+        f << json;
+    }
+    SessionOptions o;
+    o.board = dir / "board";
+    o.args = {"--every", "0"};
+    const Session s = runSession(
+        "0 camera show " + photo.string() + "\n" + press(500) + press(9000) + "12000 quit\n",
+        dir / "out", o);
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* problem = s.find("problem");
+    ASSERT_NE(problem, nullptr) << s.dump();
+    EXPECT_EQ(problem->detail.rfind("internal", 0), 0u) << problem->detail;
+    EXPECT_NE(problem->detail.find("took longer than 100 ms"), std::string::npos)
+        << problem->detail;
+    EXPECT_EQ(s.find("show", "first frame"), nullptr) << "the late answer is not shown";
+    EXPECT_NE(s.find("stopped"), nullptr) << s.dump();
+}
+
 TEST(KioskSession, EveryProblemIsAWordlessPictureWithAWayBack) {
     PUPPET_REQUIRE_DATA(photo, kChar4);
     const auto dir = freshDir("problems");

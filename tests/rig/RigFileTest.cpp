@@ -166,6 +166,30 @@ TEST(RigFile, AMeshLargerThanTheReaderTakesIsNotWritten) {
         << refused.error().message;
 }
 
+TEST(RigFile, TexturesLargerThanTheReaderTakesAreNotWritten) {
+    // The reader takes 64 Mpx of textures in all; a rig of a drawing larger than that (char1
+    // scaled 12 times) was written, then refused on loading: the gallery lost it.
+    Rig big = synthetic();
+    Texture page;
+    page.rgba = cv::Mat4b(8192, 8192, cv::Vec4b(255, 255, 255, 255));  // exactly 64 Mpx
+    const auto room = std::uint64_t{64} << 20;
+    std::uint64_t have = 0;
+    for (const auto& t : big.textures) {
+        have += static_cast<std::uint64_t>(t.rgba.total());
+    }
+    ASSERT_LT(have, room);
+    big.textures.push_back(page);
+    const auto refused = encode(big);
+    ASSERT_FALSE(refused);
+    EXPECT_EQ(refused.error().code, Errc::TooLarge);
+    EXPECT_NE(refused.error().message.find("64"), std::string::npos) << refused.error().message;
+    // One side over the reader's 16384 px, few pixels: refused too.
+    big.textures.back().rgba = cv::Mat4b(2, 16385, cv::Vec4b(255, 255, 255, 255));
+    const auto wide = encode(big);
+    ASSERT_FALSE(wide);
+    EXPECT_EQ(wide.error().code, Errc::TooLarge);
+}
+
 TEST(RigFile, EveryTruncationIsRefused) {
     const auto& file = syntheticFile();
     ASSERT_GT(file.size(), 1000u);

@@ -398,6 +398,10 @@ public:
         rig.rootPx = a_.joints[index(Joint::Root)];
         const cv::Rect fig = detail::maskBox(a_.mask);
         rig.heightPx = fig.height;
+        // The mesh's scale: the height, or half the width of a figure more than twice as wide
+        // as tall (a lying figure, a line that passed for one), whose mesh would otherwise be
+        // made of edges a few pixels long.
+        meshScalePx_ = std::max<double>(fig.height, fig.width / 2.0);
         double legs = 0;
         for (const auto& leg : kLegChain) {
             legs += glm::length(a_.joints[static_cast<std::size_t>(index(leg[0]))] -
@@ -693,7 +697,7 @@ private:
             req.snapPx = snapPx_;
             req.simplifyPx = o_.simplifyPx;
             req.minAngleDeg = o_.minAngleDeg;
-            req.maxEdgePx = o_.maxEdgeFraction * rig.heightPx;
+            req.maxEdgePx = o_.maxEdgeFraction * meshScalePx_;
             req.minHoleAreaPx = o_.minHoleAreaPx;
             auto mesh = detail::meshMask(req);
             if (!mesh) {
@@ -971,6 +975,7 @@ private:
     const BuildOptions& o_;
     BuildReport& r_;
     double snapPx_ = 0;
+    double meshScalePx_ = 0;  // px: what BuildOptions::maxEdgeFraction is a fraction of
 };
 
 }  // namespace

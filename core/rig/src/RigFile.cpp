@@ -356,9 +356,31 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
 }  // namespace
 
 Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
+    // The writer refuses what the reader would: a saved character must load again.
+    if (rig.textures.size() > kMaxTextures) {
+        return fail(Errc::TooLarge, "rig file: " + std::to_string(rig.textures.size()) +
+                                        " textures, more than a rig file holds (" +
+                                        std::to_string(kMaxTextures) + ")");
+    }
+    std::uint64_t pixels = 0;
+    for (const auto& t : rig.textures) {
+        if (t.rgba.cols > kMaxTextureSide || t.rgba.rows > kMaxTextureSide) {
+            return fail(Errc::TooLarge, "rig file: a texture of " + std::to_string(t.rgba.cols) +
+                                            "x" + std::to_string(t.rgba.rows) +
+                                            " px is larger than a rig file holds");
+        }
+        pixels += static_cast<std::uint64_t>(t.rgba.cols) * static_cast<std::uint64_t>(t.rgba.rows);
+    }
+    if (pixels > kMaxTexturePixels) {
+        return fail(Errc::TooLarge, "rig file: the textures add up to " +
+                                        std::to_string(pixels >> 20) + " Mpx, more than " +
+                                        std::to_string(kMaxTexturePixels >> 20) +
+                                        " (a smaller drawing size)");
+    }
     for (const auto& view : rig.views) {
         for (const auto& var : view.variants) {
-            if (var.mesh.rest.size() > kMaxVertices || var.mesh.triangles.size() > 2 * kMaxVertices) {
+            if (var.mesh.rest.size() > kMaxVertices ||
+                var.mesh.triangles.size() > 2 * kMaxVertices) {
                 return fail(Errc::TooLarge, "rig file: a mesh of " +
                                                 std::to_string(var.mesh.rest.size()) +
                                                 " vertices is more than a rig file holds (" +
@@ -387,6 +409,10 @@ Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
         std::vector<std::uint8_t> png;
         if (t.rgba.empty() || !cv::imencode(".png", t.rgba, png, params)) {
             return fail(Errc::Internal, "rig file: a texture cannot be encoded");
+        }
+        if (png.size() > kMaxPngBytes) {
+            return fail(Errc::TooLarge, "rig file: a texture's PNG is over " +
+                                            std::to_string(kMaxPngBytes >> 20) + " MiB");
         }
         w.put<std::int32_t>(t.origin.x);
         w.put<std::int32_t>(t.origin.y);

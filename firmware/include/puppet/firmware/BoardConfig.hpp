@@ -84,13 +84,14 @@ struct BehaviourSettings {
     int idleTimeoutMs = 30000;          // no input for this long: back to Attract
     int scanTimeoutMs = 45000;          // Scan without a page: back to Attract
     int problemTimeoutMs = 12000;       // a problem picture goes back by itself
+    int understandTimeoutMs = 30000;    // a photo still being understood: a problem picture
     bool autoCapture = true;            // a steady page in Scan captures by itself
     int steadyMs = 1200;                // how long the page must stay still
     std::string clipSet = "all";        // "all" or a file name stem prefix ("dance", "walk")
     std::size_t attractCharacters = 5;  // gallery characters dancing in Attract
     double confidence = 0.6;            // understanding below this shows Check first
-    int drawingPx = 640;                // the drawing's longer side in the rig (screen scale)
-    int watchdogMs = 0;                 // 0: from systemd (WATCHDOG_USEC), else this
+    int drawingPx = 640;  // the drawing's longer side in the rig (screen scale), 128..2048
+    int watchdogMs = 0;   // 0: from systemd (WATCHDOG_USEC), else this
 };
 
 struct BoardConfig {

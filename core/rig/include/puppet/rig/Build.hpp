@@ -17,7 +17,8 @@ namespace puppet::rig {
 struct BuildOptions {
     double simplifyPx = 1.0;            // Douglas-Peucker tolerance of the contour (spec 2.6)
     double minAngleDeg = 20.7;          // Delaunay refinement bound (CGAL B = 0.125)
-    double maxEdgeFraction = 1.0 / 25;  // longest mesh edge, as a fraction of the figure height
+    double maxEdgeFraction = 1.0 / 25;  // longest mesh edge, of the figure height (or half its
+                                        // width, when that is larger)
     double minHoleAreaPx = 16;          // smaller holes of a mask are filled
     int inpaintRadius = 5;              // Telea (spec 2.4)
     bool background = true;             // story-mode page with the figure inpainted out
