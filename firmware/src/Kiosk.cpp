@@ -842,6 +842,11 @@ void Kiosk::Impl::capture(const std::string& why) {
     if (havePreview) {
         preview.pixels.copyTo(frozen.pixels);
         frozen.bind();
+    } else {
+        // No preview since the camera came back: the frozen picture is made from the still,
+        // never left from the previous child's photo.
+        frozen.pixels.release();
+        frozen.bind();  // no pointer into the released pixels stays behind
     }
     sameSheetFromHere();
     const std::uint64_t serial = captureSerial;

@@ -1,3 +1,4 @@
+#include <cmath>
 #include <set>
 #include <thread>
 #include <vector>
@@ -45,6 +46,12 @@ TEST(DrawList, ValidateNamesEachBrokenField) {
         {"size", [](DrawList& l) { l.textures[0].width = 0; }, "outside 1..16384"},
         {"stride", [](DrawList& l) { l.textures[0].stride = 4; }, "stride 4"},
         {"opacity", [](DrawList& l) { l.commands[0].opacity = std::nanf(""); }, "opacity"},
+        {"tint", [](DrawList& l) { l.commands[0].tint.g = INFINITY; }, "tint is not finite"},
+        {"vertex", [](DrawList& l) { l.vertices[2].y = std::nanf(""); }, "vertex 2 is not"},
+        {"uv", [](DrawList& l) { l.vertices[1].u = std::nanf(""); }, "vertex 1 is not"},
+        {"matrix", [](DrawList& l) { l.transforms[0][3][0] = std::nanf(""); },
+         "transform 0 is not"},
+        {"clear", [](DrawList& l) { l.clearColor.a = std::nanf(""); }, "clear colour"},
     };
     for (const Case& c : cases) {
         DrawList list = oneQuad(px);

@@ -190,8 +190,8 @@ TEST(EnclosureRender, ANestedEnclosedPartStaysInsideEveryAncestor) {
         }
         return in;
     };
-    const auto head = alone([](const DrawCmd& c) { return c.stencilWrite == 1; });
-    const auto eyeQuad = alone([](const DrawCmd& c) { return c.id == kEyeQuadId; });
+    const auto head = alone([](const DrawCmd& cmd) { return cmd.stencilWrite == 1; });
+    const auto eyeQuad = alone([](const DrawCmd& cmd) { return cmd.id == kEyeQuadId; });
     int pupil = 0, pupilOutsideHead = 0, eyeQuadOutsideHead = 0;
     for (std::size_t i = 0; i < ids.size(); ++i) {
         pupil += ids[i] == kPupilId;

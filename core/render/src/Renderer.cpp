@@ -65,7 +65,8 @@ struct Renderer::Impl {
     RendererOptions options;
     Capabilities caps;
     FrameStats stats;
-    bool gammaSpace = false;  // no sRGB textures: everything stays encoded (approximate)
+    bool warnedNoStencil = false;  // the missing-stencil warning is logged once a renderer
+    bool gammaSpace = false;       // no sRGB textures: everything stays encoded (approximate)
     std::array<ProgramState, gl::kProgramKinds> programs;
     gl::Buffer vbo, ibo;
     std::size_t vboCapacity = 0, iboCapacity = 0;  // bytes
@@ -418,8 +419,9 @@ Status Renderer::draw(const scene::DrawList& list, const RenderTarget& target, S
         const std::size_t batched = next - i;
         i = next;
         if ((write || cmd.stencilTest != 0) && !hasStencil) {
-            if (!m.stats.stencilMissing) {
+            if (!m.warnedNoStencil) {  // once, not every frame
                 log::warning("render", "the framebuffer has no stencil: enclosed parts unclipped");
+                m.warnedNoStencil = true;
             }
             m.stats.stencilMissing = true;
             if (write) {

@@ -40,6 +40,26 @@ Status validate(const DrawList& list) {
                                                    " < 4 * width " + std::to_string(tex.width));
         }
     }
+    // Not-a-number reaches no pixel on the GPU, silently: a broken pose or transform is said.
+    const auto finite4 = [](const glm::vec4& v) {
+        return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z) && std::isfinite(v.w);
+    };
+    if (!finite4(list.clearColor)) {
+        return fail(Errc::InvalidArgument, "the clear colour is not finite");
+    }
+    for (std::size_t t = 0; t < list.transforms.size(); ++t) {
+        const glm::mat4& m = list.transforms[t];
+        if (!finite4(m[0]) || !finite4(m[1]) || !finite4(m[2]) || !finite4(m[3])) {
+            return fail(Errc::InvalidArgument, "transform " + std::to_string(t) + " is not finite");
+        }
+    }
+    for (std::size_t v = 0; v < list.vertices.size(); ++v) {
+        const Vertex& p = list.vertices[v];
+        if (!std::isfinite(p.x) || !std::isfinite(p.y) || !std::isfinite(p.u) ||
+            !std::isfinite(p.v)) {
+            return fail(Errc::InvalidArgument, "vertex " + std::to_string(v) + " is not finite");
+        }
+    }
     const std::size_t vertexCount = list.vertices.size();
     for (std::size_t c = 0; c < list.commands.size(); ++c) {
         const DrawCmd& cmd = list.commands[c];
@@ -63,8 +83,8 @@ Status validate(const DrawList& list) {
                                                    ".." + std::to_string(end) + " beyond " +
                                                    std::to_string(list.indices.size()));
         }
-        if (!std::isfinite(cmd.opacity)) {
-            return fail(Errc::InvalidArgument, at(c) + "opacity is not finite");
+        if (!std::isfinite(cmd.opacity) || !finite4(cmd.tint)) {
+            return fail(Errc::InvalidArgument, at(c) + "opacity or tint is not finite");
         }
         for (std::uint64_t i = cmd.firstIndex; i < end; ++i) {
             if (list.indices[i] >= vertexCount) {

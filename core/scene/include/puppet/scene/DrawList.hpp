@@ -93,8 +93,9 @@ struct DrawList {
 // The first of `count` consecutive fresh texture keys (thread-safe, never 0, never reused).
 std::uint64_t newTextureKeys(std::uint32_t count = 1);
 
-// Checks every index and range of `list` (commands, textures, transforms, vertices), so that
-// a bad list is refused with a message instead of reaching the GPU. O(commands + indices).
+// Checks every index and range of `list` (commands, textures, transforms, vertices) and that
+// every number is finite, so that a bad list is refused with a message instead of reaching the
+// GPU. O(commands + indices + vertices).
 Status validate(const DrawList& list);
 
 }  // namespace puppet::scene
