@@ -66,6 +66,24 @@ double middleDifference(const fs::path& a, const fs::path& b) {
     return (m[0] + m[1] + m[2]) / 3;
 }
 
+// A copy of the simulated board in dir/board with one setting's text replaced (the build's
+// assets named); empty when the setting is not found as written.
+fs::path simBoardWith(const fs::path& dir, const std::string& setting,
+                      const std::string& replacement) {
+    std::string json = readAll(sourceDir() / "board" / "sim" / "board.json");
+    const auto at = json.find(setting);
+    if (at == std::string::npos) {
+        ADD_FAILURE() << "board/sim/board.json has no " << setting;
+        return {};
+    }
+    json.replace(at, setting.size(), replacement);
+    json = std::regex_replace(json, std::regex("\"\\$\\{build_assets\\}\""),
+                              "\"" + std::string(PUPPET_TEST_ASSETS_DIR) + "\"");
+    fs::create_directories(dir / "board");
+    std::ofstream(dir / "board" / "board.json") << json;
+    return dir / "board";
+}
+
 fs::path framePath(const Session& s, std::int64_t n) {
     char name[32];
     std::snprintf(name, sizeof name, "%05lld.png", static_cast<long long>(n));
@@ -216,19 +234,10 @@ TEST(KioskSession, AnUnderstandingThatTakesTooLongGivesTheChildAWayBack) {
     const fs::path photo = asset("demo-drawing.png");
     ASSERT_TRUE(fs::exists(photo)) << photo;
     const auto dir = freshDir("slow");
-    std::string json = readAll(sourceDir() / "board" / "sim" / "board.json");
-    json = std::regex_replace(json, std::regex("\"understand_timeout_ms\": 30000"),
-                              "\"understand_timeout_ms\": 100");
-    json = std::regex_replace(json, std::regex("\"\\$\\{build_assets\\}\""),
-                              "\"" + std::string(PUPPET_TEST_ASSETS_DIR) + "\"");
-    ASSERT_NE(json.find("\"understand_timeout_ms\": 100"), std::string::npos);
-    fs::create_directories(dir / "board");
-    {
-        std::ofstream f(dir / "board" / "board.json");
-        f << json;
-    }
     SessionOptions o;
-    o.board = dir / "board";
+    o.board =
+        simBoardWith(dir, "\"understand_timeout_ms\": 30000", "\"understand_timeout_ms\": 100");
+    ASSERT_FALSE(o.board.empty());
     o.args = {"--every", "0"};
     const Session s = runSession(
         "0 camera show " + photo.string() + "\n" + press(500) + press(9000) + "12000 quit\n",
@@ -374,18 +383,9 @@ TEST(KioskSession, AHelperCorrectsTheFigureOnTheCheckScreen) {
     ASSERT_TRUE(fs::exists(photo)) << photo;
     const auto dir = freshDir("check");
     // The simulated board, told to always show the check screen.
-    std::string json = readAll(sourceDir() / "board" / "sim" / "board.json");
-    json = std::regex_replace(json, std::regex("\"check_screen\": \"auto\""),
-                              "\"check_screen\": \"always\"");
-    json = std::regex_replace(json, std::regex("\"\\$\\{build_assets\\}\""),
-                              "\"" + std::string(PUPPET_TEST_ASSETS_DIR) + "\"");
-    fs::create_directories(dir / "board");
-    {
-        std::ofstream f(dir / "board" / "board.json");
-        f << json;
-    }
     SessionOptions o;
-    o.board = dir / "board";
+    o.board = simBoardWith(dir, "\"check_screen\": \"auto\"", "\"check_screen\": \"always\"");
+    ASSERT_FALSE(o.board.empty());
     o.args = {"--every", "0"};
     // First find where the joints are on the screen.
     const Session probe = runSession(

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
@@ -32,33 +33,50 @@ std::uint32_t idAt(const puppet::testing::Canvas& c, int x, int y) {
            static_cast<std::uint32_t>(p.b) << 16;
 }
 
-// Renders the character seen at view angle `theta` in ID shading, the region around the head
-// (C x in [-40, 45], y in [180, 255]) filling the canvas; then the head layer alone.
-Counts render(puppet::testing::Canvas& canvas, const rig::Rig& rig, double theta, bool enclosed) {
-    auto model = CharacterModel::create(rig);
-    EXPECT_TRUE(model);
-    const motion::Clip clip = retarget::testing::clipFrom({retarget::testing::tPose()});
-    const retarget::ClipBinding binding = *retarget::bindClip(clip);
-    CharacterOptions o;
-    o.retarget.exact = true;
-    Character c(*model, o);
-    c.play(clip, binding);
-    const auto pose = c.advance(0);
-    EXPECT_TRUE(pose);
-    const double yaw = kPi - theta;  // the skeleton faces +Z: theta = pi - camera yaw
-    EXPECT_TRUE(c.update(pose->root + glm::dvec3(3.3 * std::sin(yaw), 0.5, 3.3 * std::cos(yaw))));
-    EXPECT_NEAR(std::remainder(c.frame().theta - theta, 2 * kPi), 0, 1e-9);
-    // C -> canvas px, then px -> clip; the list's transform is viewProjection * model.
-    glm::mat4 cToPx(1.0f);
-    cToPx[0][0] = 1.5f;
-    cToPx[1][1] = -1.5f;
-    cToPx[3][0] = 40 * 1.5f;
-    cToPx[3][1] = 255 * 1.5f;
-    const glm::mat4 vp =
-        puppet::testing::pixelTransform(kW, kH) * cToPx * glm::inverse(glm::mat4(c.modelMatrix()));
+// The character in the T-pose seen at view angle `theta`, its draw list made with the region
+// around the head (C x in [-40, 45], y in [180, 255]) filling the canvas.
+struct HeadShot {
+    HeadShot(const rig::Rig& rig, double theta)
+        : model(CharacterModel::create(rig)),
+          clip(retarget::testing::clipFrom({retarget::testing::tPose()})),
+          binding(*retarget::bindClip(clip)) {
+        EXPECT_TRUE(model) << model.error().message;
+        if (!model) {
+            return;
+        }
+        CharacterOptions o;
+        o.retarget.exact = true;
+        Character& c = character.emplace(*model, o);
+        c.play(clip, binding);
+        const auto pose = c.advance(0);
+        EXPECT_TRUE(pose);
+        const double yaw = kPi - theta;  // the skeleton faces +Z: theta = pi - camera yaw
+        EXPECT_TRUE(
+            c.update(pose->root + glm::dvec3(3.3 * std::sin(yaw), 0.5, 3.3 * std::cos(yaw))));
+        EXPECT_NEAR(std::remainder(c.frame().theta - theta, 2 * kPi), 0, 1e-9);
+        // C -> canvas px, then px -> clip; the list's transform is viewProjection * model.
+        glm::mat4 cToPx(1.0f);
+        cToPx[0][0] = 1.5f;
+        cToPx[1][1] = -1.5f;
+        cToPx[3][0] = 40 * 1.5f;
+        cToPx[3][1] = 255 * 1.5f;
+        const glm::mat4 vp = puppet::testing::pixelTransform(kW, kH) * cToPx *
+                             glm::inverse(glm::mat4(c.modelMatrix()));
+        list.clearColor = glm::vec4(0, 0, 0, 1);
+        EXPECT_TRUE(c.appendTo(list, vp));
+    }
+    Result<CharacterModel> model;
+    motion::Clip clip;
+    retarget::ClipBinding binding;
+    std::optional<Character> character;
     DrawList list;
-    list.clearColor = glm::vec4(0, 0, 0, 1);
-    EXPECT_TRUE(c.appendTo(list, vp));
+};
+
+// Renders the character seen at view angle `theta` in ID shading (HeadShot); then the head
+// layer alone.
+Counts render(puppet::testing::Canvas& canvas, const rig::Rig& rig, double theta, bool enclosed) {
+    HeadShot shot(rig, theta);
+    DrawList& list = shot.list;
     if (!enclosed) {
         for (auto& cmd : list.commands) {
             if (cmd.stencilWrite) {
@@ -136,28 +154,9 @@ TEST(EnclosureRender, ANestedEnclosedPartStaysInsideEveryAncestor) {
     for (auto& view : rig.views) {
         view.parts[1].keyRight[2][0] = 28;
     }
-    auto model = CharacterModel::create(rig);
-    ASSERT_TRUE(model) << model.error().message;
-    const motion::Clip clip = retarget::testing::clipFrom({retarget::testing::tPose()});
-    const retarget::ClipBinding binding = *retarget::bindClip(clip);
-    CharacterOptions o;
-    o.retarget.exact = true;
-    Character c(*model, o);
-    c.play(clip, binding);
-    const auto pose = c.advance(0);
-    ASSERT_TRUE(pose);
-    const double theta = 3 * kPi / 2 - 0.3, yaw = kPi - theta;
-    ASSERT_TRUE(c.update(pose->root + glm::dvec3(3.3 * std::sin(yaw), 0.5, 3.3 * std::cos(yaw))));
-    glm::mat4 cToPx(1.0f);
-    cToPx[0][0] = 1.5f;
-    cToPx[1][1] = -1.5f;
-    cToPx[3][0] = 40 * 1.5f;
-    cToPx[3][1] = 255 * 1.5f;
-    const glm::mat4 vp =
-        puppet::testing::pixelTransform(kW, kH) * cToPx * glm::inverse(glm::mat4(c.modelMatrix()));
-    DrawList list;
-    list.clearColor = glm::vec4(0, 0, 0, 1);
-    ASSERT_TRUE(c.appendTo(list, vp));
+    HeadShot shot(rig, 3 * kPi / 2 - 0.3);
+    ASSERT_TRUE(shot.character);
+    const DrawList& list = shot.list;
     constexpr std::uint32_t kEyeQuadId = 3, kPupilId = 4;
     ASSERT_TRUE(canvas.draw(list, render::Shading::Ids));
     std::vector<std::uint32_t> ids(kW * kH);
