@@ -120,28 +120,26 @@ TEST(Document, AFailedSaveLeavesTheFolderAsItWas) {
     ASSERT_TRUE(save(a, dir));
     std::filesystem::remove(dir / "part_13.png");
     std::filesystem::create_directory(dir / "part_13.png");
-    std::map<std::string, std::string> before;
-    for (const auto& e : std::filesystem::directory_iterator(dir)) {
-        if (e.is_regular_file()) {
-            std::ifstream in(e.path(), std::ios::binary);
-            before[e.path().filename().string()] =
-                std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    // Every file's bytes by name.
+    const auto snapshot = [&dir] {
+        std::map<std::string, std::string> files;
+        for (const auto& e : std::filesystem::directory_iterator(dir)) {
+            if (e.is_regular_file()) {
+                std::ifstream in(e.path(), std::ios::binary);
+                files[e.path().filename().string()] = std::string(
+                    std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+            }
         }
-    }
+        return files;
+    };
+    const auto before = snapshot();
     Annotation b = makeFigure();
     b.image.setTo(cv::Scalar(10, 200, 30, 255));
     b.joints[6].x += 3;
     const auto ok = save(b, dir);
     ASSERT_FALSE(ok);
     EXPECT_NE(ok.error().message.find("part_13.png"), std::string::npos) << ok.error().message;
-    std::map<std::string, std::string> after;
-    for (const auto& e : std::filesystem::directory_iterator(dir)) {
-        if (e.is_regular_file()) {
-            std::ifstream in(e.path(), std::ios::binary);
-            after[e.path().filename().string()] =
-                std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-        }
-    }
+    auto after = snapshot();
     EXPECT_EQ(after.size(), before.size()) << "no temporary file is left";
     for (const auto& [name, bytes] : before) {
         ASSERT_TRUE(after.count(name)) << name;

@@ -108,15 +108,22 @@ TEST(Read, OnlyFormatsWhoseSizeIsKnownBeforeDecodingAreDecoded) {
     expectBadImage("damaged.jpg", jpg, "damaged headers");
 }
 
+// Where a JPEG's SOF0 segment starts (walking the segments by their lengths); past the end
+// when there is none.
+std::size_t sofOffset(const std::vector<std::uint8_t>& jpg) {
+    std::size_t sof = 2;
+    while (sof + 9 < jpg.size() && !(jpg[sof] == 0xFF && jpg[sof + 1] == 0xC0)) {
+        sof += 2 + static_cast<std::size_t>((jpg[sof + 2] << 8) | jpg[sof + 3]);
+    }
+    return sof;
+}
+
 TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
     // A small JPEG whose frame header is changed to claim 30000 x 30000 pixels: decoding it would
     // take 2.7 GB (libjpeg pads the missing data); the header alone is enough to refuse it.
     std::vector<std::uint8_t> jpg;
     cv::imencode(".jpg", cv::Mat3b(16, 16, cv::Vec3b(90, 90, 90)), jpg);
-    std::size_t sof = 2;
-    while (sof + 9 < jpg.size() && !(jpg[sof] == 0xFF && jpg[sof + 1] == 0xC0)) {
-        sof += 2 + static_cast<std::size_t>((jpg[sof + 2] << 8) | jpg[sof + 3]);
-    }
+    const std::size_t sof = sofOffset(jpg);
     ASSERT_LT(sof + 9, jpg.size()) << "no SOF0 in OpenCV's JPEG";
     for (std::size_t at : {sof + 5, sof + 7}) {
         jpg[at] = 30000 >> 8;
@@ -160,10 +167,7 @@ TEST(Read, MoreThanTheMegapixelLimitIsRefusedBeforeDecoding) {
     // 10000 x 9000 is within the side limit but 90 megapixels.
     std::vector<std::uint8_t> jpg;
     cv::imencode(".jpg", cv::Mat3b(16, 16, cv::Vec3b(90, 90, 90)), jpg);
-    std::size_t sof = 2;
-    while (sof + 9 < jpg.size() && !(jpg[sof] == 0xFF && jpg[sof + 1] == 0xC0)) {
-        sof += 2 + static_cast<std::size_t>((jpg[sof + 2] << 8) | jpg[sof + 3]);
-    }
+    const std::size_t sof = sofOffset(jpg);
     ASSERT_LT(sof + 9, jpg.size());
     jpg[sof + 5] = 9000 >> 8;
     jpg[sof + 6] = 9000 & 0xFF;
