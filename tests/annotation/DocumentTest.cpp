@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <puppet/annotation/Document.hpp>
+#include <puppet/base/BinaryIO.hpp>
 
 #include "Fixtures.hpp"
 
@@ -122,12 +123,14 @@ TEST(Document, AFailedSaveLeavesTheFolderAsItWas) {
     std::filesystem::create_directory(dir / "part_13.png");
     // Every file's bytes by name.
     const auto snapshot = [&dir] {
-        std::map<std::string, std::string> files;
+        // (bin::readFile: GCC 12 at -O3 warns of a null dereference in istreambuf_iterator.)
+        std::map<std::string, std::vector<std::uint8_t>> files;
         for (const auto& e : std::filesystem::directory_iterator(dir)) {
             if (e.is_regular_file()) {
-                std::ifstream in(e.path(), std::ios::binary);
-                files[e.path().filename().string()] = std::string(
-                    std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+                auto bytes = bin::readFile(e.path(), std::uint64_t{1} << 26);
+                EXPECT_TRUE(bytes) << e.path();
+                files[e.path().filename().string()] =
+                    bytes ? std::move(*bytes) : std::vector<std::uint8_t>{};
             }
         }
         return files;

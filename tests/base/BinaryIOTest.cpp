@@ -1,6 +1,5 @@
 #include <csignal>
 #include <filesystem>
-#include <fstream>
 #include <iterator>
 #include <sys/resource.h>
 #include <unistd.h>
@@ -110,9 +109,10 @@ fs::path freshDir(const std::string& name) {
     return d;
 }
 
+// (readFile, not istreambuf_iterator: GCC 12 at -O3 warns of a null dereference in it.)
 std::string contents(const fs::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    const auto bytes = readFile(p, 1u << 20);
+    return bytes ? std::string(bytes->begin(), bytes->end()) : std::string("(unreadable)");
 }
 
 std::size_t entries(const fs::path& d) {
