@@ -10,6 +10,11 @@
 namespace puppet::image {
 namespace {
 
+// A mark 20 times longer than wide.
+bool lineShaped(int w, int h) {
+    return std::min(w, h) < 0.05 * std::max(w, h);
+}
+
 // Closed loops of ink inside the figure that are small against it: a figure drawn by a child
 // has a few (eyes, buttons, the gaps between fingers), a scribble has dozens.
 int countSmallLoops(const cv::Mat1b& ink, const cv::Mat1b& figure, cv::Rect box) {
@@ -128,7 +133,7 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
         double score = std::sqrt(static_cast<double>(w) * h) * std::sqrt(area);
         score *= 1.0 - 0.5 * std::hypot(c.x - centre.x, c.y - centre.y) / halfDiag;
         // A line (the page's edge, a ruled line, a table edge) is not a figure.
-        if (std::min(w, h) < 0.05 * std::max(w, h)) {
+        if (lineShaped(w, h)) {
             score *= 0.1;
         }
         // A sheet's edge (or a frame drawn around the page): large, thin, and its ink lies along
@@ -169,12 +174,10 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
     if (best < 0) {
         return fail(Errc::NoFigure, "the page is blank: no drawing was found on it");
     }
-    {
-        const int w = stats.at<int>(best, cv::CC_STAT_WIDTH);
-        const int h = stats.at<int>(best, cv::CC_STAT_HEIGHT);
-        if (std::min(w, h) < 0.05 * std::max(w, h)) {
-            return fail(Errc::NoFigure, "this looks like a line, not a figure");
-        }
+    // Only lines on the page: the best of them is still one.
+    if (lineShaped(stats.at<int>(best, cv::CC_STAT_WIDTH),
+                   stats.at<int>(best, cv::CC_STAT_HEIGHT))) {
+        return fail(Errc::NoFigure, "this looks like a line, not a figure");
     }
     // Another mark nearly as big and as central: two figures, or a figure in pieces.
     fig.secondFigure = secondScore >= o.secondFigureScore * bestScore;
