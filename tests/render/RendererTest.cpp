@@ -462,6 +462,17 @@ TEST(Renderer, Es2PathDrawsTheSameScene) {
     EXPECT_PIXEL(canvas, 62, 48, glm::ivec4(255, 0, 0, 255), 1);
     EXPECT_PIXEL(canvas, 100, 48, glm::ivec4(255, 255, 255, 255), 0);
     EXPECT_PIXEL(canvas, 30, 48, glm::ivec4(40, 160, 40, 255), 2);
+    // A tint (linear) on a white texel: mid grey in linear light is 188 encoded, as on ES 3;
+    // multiplied into the encoded texel unencoded it came out 128 (the UI's colours far too dark).
+    auto white = solidTexture(4, 4, 255, 255, 255);
+    DrawList tinted = pageList();
+    const auto t = addQuad(tinted, tinted.addTexture(white.ref), 0, 0, 0, 40, 40);
+    tinted.commands[t].tint = {0.5f, 0.5f, 0.5f, 1.0f};
+    ASSERT_TRUE(canvas.draw(tinted));
+    EXPECT_PIXEL(canvas, 20, 20,
+                 glm::ivec4(render::linearToSrgb8(0.5f), render::linearToSrgb8(0.5f),
+                            render::linearToSrgb8(0.5f), 255),
+                 2);
 }
 
 TEST(Renderer, NonSrgbTargetEncodesInTheShader) {

@@ -443,6 +443,13 @@ Status Renderer::draw(const scene::DrawList& list, const RenderTarget& target, S
             uniformColor.a = 1.0f;
         } else if (encode) {
             kind = gl::ProgramKind::ColorEncode;
+        } else if (m.gammaSpace && !target.srgb) {
+            // Texels and blending stay encoded here: the linear tint is encoded to match (a
+            // product of encoded values is nearly the encoded product), as the clear colour is.
+            const float a = uniformColor.a;
+            for (int c = 0; c < 3; ++c) {
+                uniformColor[c] = a > 0 ? linearToSrgb(uniformColor[c] / a) * a : 0.0f;
+            }
         }
         if (hasStencil && (write || cmd.stencilTest != 0)) {
             glEnable(GL_STENCIL_TEST);
