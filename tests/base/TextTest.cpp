@@ -54,5 +54,11 @@ TEST(Text, HasTokenMatchesWholeNamesOnly) {
     EXPECT_FALSE(hasToken("", "GL_EXT_sRGB"));
 }
 
+TEST(Text, AboutNamesTheFileOnce) {
+    EXPECT_EQ(about("a.rig", "checksum mismatch"), "a.rig: checksum mismatch");
+    EXPECT_EQ(about("a.rig", "a.rig: no such file"), "a.rig: no such file");
+    EXPECT_EQ(about("", "no figure"), "no figure");
+}
+
 }  // namespace
 }  // namespace puppet

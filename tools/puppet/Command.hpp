@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <puppet/base/Text.hpp>
+
 namespace puppet::cli {
 
 inline constexpr int kExitOk = 0;
@@ -27,19 +29,10 @@ struct Command {
 
 std::vector<Command>& registry();
 
-// "what: message", or the message alone when it already names `what` (the loaders' messages
-// start with the file they read).
-inline std::string about(const std::string& what, const std::string& message) {
-    if (what.empty() || message.find(what) != std::string::npos) {
-        return message;
-    }
-    return what + ": " + message;
-}
-
-// Prints "puppet COMMAND: " + about(what, message) on stderr; returns `code`.
+// Prints "puppet COMMAND: " + puppet::about(what, message) on stderr; returns `code`.
 inline int report(const char* command, int code, const std::string& what,
                   const std::string& message) {
-    std::fprintf(stderr, "puppet %s: %s\n", command, about(what, message).c_str());
+    std::fprintf(stderr, "puppet %s: %s\n", command, puppet::about(what, message).c_str());
     return code;
 }
 

@@ -157,16 +157,21 @@ struct Fd {
 
 }  // namespace
 
+std::filesystem::path tempPathBeside(const std::filesystem::path& target) {
+    static std::atomic<unsigned> counter{0};
+    std::filesystem::path temp = target;
+    temp.replace_filename("." + target.stem().string() + ".tmp-" + std::to_string(::getpid()) +
+                          "-" + std::to_string(counter++) + target.extension().string());
+    return temp;
+}
+
 Result<PendingFile> PendingFile::write(const std::filesystem::path& target,
                                        std::span<const std::uint8_t> bytes) {
-    static std::atomic<unsigned> counter{0};
     std::error_code ec;
     if (std::filesystem::is_directory(target, ec)) {
         return fail(Errc::InvalidArgument, target.string() + " is a folder");
     }
-    std::filesystem::path temp = target;
-    temp.replace_filename("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                          "-" + std::to_string(counter++));
+    const std::filesystem::path temp = tempPathBeside(target);
     Fd file;
     file.fd = ::open(temp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
     if (file.fd < 0) {

@@ -69,4 +69,14 @@ bool hasToken(const char* list, std::string_view token) {
     }
 }
 
+std::string about(std::string_view what, std::string_view message) {
+    if (what.empty() || message.find(what) != std::string_view::npos) {
+        return std::string(message);
+    }
+    std::string out(what);
+    out += ": ";
+    out += message;
+    return out;
+}
+
 }  // namespace puppet

@@ -13,6 +13,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <puppet/base/Text.hpp>
 #include <puppet/clips/Authoring.hpp>
 #include <puppet/motion/ClipFile.hpp>
 
@@ -75,9 +76,7 @@ int main(int argc, char** argv) {
         const std::filesystem::path base = std::filesystem::path(out) / std::string(spec.name);
         // The writer's messages name the file; a refused clip's do not.
         const auto failed = [](const std::string& file, const std::string& message) {
-            const bool named = message.find(file) != std::string::npos;
-            std::fprintf(stderr, "puppet-clips: %s%s%s\n", named ? "" : file.c_str(),
-                         named ? "" : ": ", message.c_str());
+            std::fprintf(stderr, "puppet-clips: %s\n", puppet::about(file, message).c_str());
             return 1;
         };
         if (auto s = puppet::motion::saveClip(authored->clip, base.string() + ".clip"); !s) {

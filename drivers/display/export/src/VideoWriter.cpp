@@ -1,10 +1,9 @@
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <optional>
-#include <unistd.h>
 
+#include <puppet/base/BinaryIO.hpp>
 #include <puppet/export/VideoWriter.hpp>
 
 #include "Internal.hpp"
@@ -111,15 +110,6 @@ private:
     bool renamed_ = false;
 };
 
-// ".NAME.tmp-PID-N.EXT" beside `out` (the extension kept for whoever looks at it).
-std::filesystem::path tempBeside(const std::filesystem::path& out) {
-    static std::atomic<unsigned> counter{0};
-    std::filesystem::path temp = out;
-    temp.replace_filename("." + out.stem().string() + ".tmp-" + std::to_string(::getpid()) + "-" +
-                          std::to_string(counter++) + out.extension().string());
-    return temp;
-}
-
 Result<std::unique_ptr<VideoWriter>> replacing(
     const std::filesystem::path& out,
     Result<std::unique_ptr<VideoWriter>> (*open)(const std::filesystem::path&, int, int,
@@ -129,7 +119,7 @@ Result<std::unique_ptr<VideoWriter>> replacing(
     if (std::filesystem::is_directory(out, ec)) {
         return fail(Errc::InvalidArgument, out.string() + " is a folder");
     }
-    const auto temp = tempBeside(out);
+    const auto temp = bin::tempPathBeside(out);
     auto inner = open(temp, width, height, options);
     if (!inner) {
         std::filesystem::remove(temp, ec);

@@ -113,7 +113,11 @@ Result<Opened> open(std::span<const std::uint8_t> file, std::string_view magic,
 // Whole-file read with a size limit (for tools and loaders; not for the frame loop).
 Result<std::vector<std::uint8_t>> readFile(const std::filesystem::path& path,
                                            std::uint64_t maxBytes);
-// A file written in full beside its target under a temporary name (".NAME.tmp-PID-N") and
+// A fresh name for a file written beside `target` before it replaces it: ".STEM.tmp-PID-N.EXT"
+// (hidden, the extension kept for whoever looks at it, unique within the process).
+std::filesystem::path tempPathBeside(const std::filesystem::path& target);
+
+// A file written in full beside its target under a temporary name (tempPathBeside) and
 // fsynced; commit() renames it over the target (and fsyncs the folder), otherwise the destructor
 // removes it. A crash, a full disk or a failed write therefore leaves the target as it was.
 // Several files that belong together (an annotation folder) are all written first, then
