@@ -30,6 +30,10 @@ public:
         seen_ = frame;
         ++appends_;
         const auto t = out.addTexture(ref_);
+        if (breakAppend_) {  // part way through: a texture and two vertices are in
+            out.vertices.insert(out.vertices.end(), {{0, 0, 0, 0}, {1, 1, 1, 1}});
+            return fail(Errc::Internal, "card could not draw");
+        }
         glm::mat4 model(1.0f);
         model[3] = glm::vec4(glm::vec3(root_), 1.0f);
         const auto xf = out.addTransform(frame.viewProjection * model);
@@ -54,6 +58,7 @@ public:
     glm::dvec3 velocity_{0.0};
     double lift_ = 0;
     double failAt_ = -1;
+    bool breakAppend_ = false;
     std::uint32_t id_;
     std::vector<std::uint8_t> pixels_;
     TextureRef ref_;
@@ -221,6 +226,66 @@ TEST(Stage, ActorFailuresStopTheFrameWithTheirMessage) {
     ASSERT_FALSE(st);
     EXPECT_EQ(st.error().message, "card broke");
     EXPECT_FALSE(stage.frame(1.0, 0, 240, list));
+}
+
+TEST(Stage, AKioskStageLeavesFailingActorsOutAndSaysWhy) {
+    CardActor a({0, 0, 0}, 1), b({1, 0, 0}, 2), c({-1, 0, 0}, 3);
+    StageOptions o = stageWith("");
+    o.skipFailingActors = true;
+    Stage stage(o);
+    stage.add(a);
+    stage.add(b);
+    stage.add(c);
+    DrawList list;
+    ASSERT_TRUE(stage.frame(0.5, 320, 240, list));
+    EXPECT_TRUE(stage.failures().empty());
+    EXPECT_EQ(list.commands.size(), 2u + 3u + 3u) << "backdrop, floor, 3 shadows, 3 cards";
+
+    a.failAt_ = 1.0;         // advance() fails
+    c.breakAppend_ = true;  // append() fails after adding some of its data
+    ASSERT_TRUE(stage.frame(1.0, 320, 240, list)) << "the stage itself is fine";
+    EXPECT_EQ(actorIds(list), std::vector<std::uint32_t>{2});
+    ASSERT_EQ(stage.failures().size(), 2u);
+    EXPECT_EQ(stage.failures()[0].actor, &a);
+    EXPECT_EQ(stage.failures()[0].error.message, "card broke");
+    EXPECT_EQ(stage.failures()[1].actor, &c);
+    EXPECT_EQ(stage.failures()[1].error.message, "card could not draw");
+    EXPECT_TRUE(validate(list)) << "c's partial vertices and texture were undone";
+    EXPECT_EQ(list.textures.size(), 4u) << "backdrop, floor, shadow and b's card";
+    EXPECT_EQ(list.vertices.size() % 4, 0u) << "only whole quads";
+    EXPECT_EQ(list.commands.size(), 2u + 2u + 1u)
+        << "backdrop, floor, the shadows of b and c (a has no pose) and b's card";
+
+    a.failAt_ = -1;
+    c.breakAppend_ = false;
+    ASSERT_TRUE(stage.frame(1.5, 320, 240, list));
+    EXPECT_TRUE(stage.failures().empty()) << "failures are the last frame's";
+    EXPECT_EQ(actorIds(list).size(), 3u);
+}
+
+TEST(Stage, ANewCameraKeepsTheStageTexturesAndItsActors) {
+    CardActor a({0, 0, 0}, 1);
+    Stage stage(stageWith("yaw=0"));
+    stage.add(a);
+    DrawList list;
+    ASSERT_TRUE(stage.frame(0, 320, 240, list));
+    std::vector<std::uint64_t> keys;
+    for (const TextureRef& t : list.textures) {
+        keys.push_back(t.key);
+    }
+    const glm::dvec3 before = stage.camera().position - stage.camera().target;
+    stage.setCamera(*parseCameraSpec("yaw=90"));
+    ASSERT_TRUE(stage.frame(1.0 / 60, 320, 240, list));
+    std::vector<std::uint64_t> after;
+    for (const TextureRef& t : list.textures) {
+        after.push_back(t.key);
+    }
+    EXPECT_EQ(after, keys) << "the same backdrop, floor and shadow textures: nothing re-uploaded";
+    const glm::dvec3 now = stage.camera().position - stage.camera().target;
+    EXPECT_NEAR(now.y, before.y, 1e-9) << "the same height";
+    EXPECT_NEAR(now.x * before.x + now.z * before.z, 0.0, 1e-9) << "a quarter turn";
+    EXPECT_NEAR(std::hypot(now.x, now.z), std::hypot(before.x, before.z), 1e-9);
+    EXPECT_EQ(actorIds(list), std::vector<std::uint32_t>{1});
 }
 
 TEST(Stage, RemovedActorsAreNotDrawn) {

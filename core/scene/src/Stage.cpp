@@ -154,8 +154,12 @@ Stage::Stage(StageOptions options) : options_(std::move(options)) {
 }
 
 void Stage::add(Actor& actor) {
-    actors_.push_back(Slot{&actor, {}, 0});
+    actors_.push_back(Slot{&actor, {}, 0, false});
     order_.reserve(actors_.size());
+}
+
+void Stage::setCamera(CameraRig camera) {
+    options_.camera = std::move(camera);
 }
 
 void Stage::remove(const Actor& actor) {
@@ -202,17 +206,25 @@ Status Stage::frame(double seconds, int width, int height, DrawList& out) {
     if (!std::isfinite(seconds)) {
         return fail(Errc::InvalidArgument, "stage: time is not finite");
     }
+    failures_.clear();
     glm::dvec3 mean(0.0);
+    std::size_t placed = 0;
     for (Slot& s : actors_) {
         auto pose = s.actor->advance(seconds);
+        s.failed = !pose;
         if (!pose) {
-            return tl::unexpected(pose.error());
+            if (!options_.skipFailingActors) {
+                return tl::unexpected(pose.error());
+            }
+            failures_.push_back({s.actor, pose.error()});
+            continue;
         }
         s.pose = *pose;
         mean += glm::dvec3(pose->root.x, 0.0, pose->root.z);
+        ++placed;
     }
-    if (!actors_.empty()) {
-        mean /= static_cast<double>(actors_.size());
+    if (placed > 0) {
+        mean /= static_cast<double>(placed);
     }
     const double dt = seconds - lastSeconds_;
     if (!started_ || dt < 0 || dt > 1.0 || options_.followSeconds <= 0) {
@@ -255,8 +267,10 @@ Status Stage::frame(double seconds, int width, int height, DrawList& out) {
     const glm::dvec3 fwd = camera_.forward();
     order_.clear();
     for (std::uint32_t i = 0; i < actors_.size(); ++i) {
-        actors_[i].depth = glm::dot(actors_[i].pose.root - camera_.position, fwd);
-        order_.push_back(i);
+        if (!actors_[i].failed) {
+            actors_[i].depth = glm::dot(actors_[i].pose.root - camera_.position, fwd);
+            order_.push_back(i);
+        }
     }
     for (std::size_t i = 1; i < order_.size(); ++i) {
         const std::uint32_t v = order_[i];
@@ -270,7 +284,7 @@ Status Stage::frame(double seconds, int width, int height, DrawList& out) {
 
     if (story) {
         for (const Slot& s : actors_) {
-            if (const StoryPage* page = s.actor->storyPage(); page != nullptr) {
+            if (const StoryPage* page = s.actor->storyPage(); page != nullptr && !s.failed) {
                 if (!options_.transparent) {
                     appendPage(*page, out);
                 }
@@ -283,8 +297,21 @@ Status Stage::frame(double seconds, int width, int height, DrawList& out) {
         }
     }
     for (std::uint32_t i : order_) {
+        const std::size_t textures = out.textures.size(), vertices = out.vertices.size(),
+                          indices = out.indices.size(), transforms = out.transforms.size(),
+                          commands = out.commands.size();
         if (auto st = actors_[i].actor->append(context_, out); !st) {
-            return st;
+            if (!options_.skipFailingActors) {
+                return st;
+            }
+            // Shrinking never allocates: the actor's partial commands are gone.
+            out.textures.resize(textures);
+            out.vertices.resize(vertices);
+            out.indices.resize(indices);
+            out.transforms.resize(transforms);
+            out.commands.resize(commands);
+            actors_[i].failed = true;
+            failures_.push_back({actors_[i].actor, st.error()});
         }
     }
     return {};

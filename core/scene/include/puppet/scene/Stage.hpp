@@ -71,6 +71,15 @@ struct StageOptions {
     bool shadows = true;
     glm::vec4 storySurround{0.32f, 0.33f, 0.35f, 1.0f};  // story mode, around the page; linear
     double followSeconds = 0.6;  // follow camera: time constant of the smoothing
+    // false: an actor that fails fails the frame (a tool should stop). true (the kiosk): the
+    // actor is left out of that frame, its partial commands undone, and failures() says why.
+    bool skipFailingActors = false;
+};
+
+// An actor left out of the last frame (StageOptions::skipFailingActors).
+struct ActorFailure {
+    const Actor* actor = nullptr;
+    Error error;
 };
 
 class Stage {
@@ -91,6 +100,11 @@ public:
     const Camera& camera() const { return camera_; }          // of the last frame
     const FrameContext& context() const { return context_; }  // of the last frame
     const StageOptions& options() const { return options_; }
+    const std::vector<ActorFailure>& failures() const { return failures_; }  // of the last frame
+
+    // A new camera from the next frame on, keeping the textures (nothing to upload again), the
+    // actors and the follow camera's smoothing (no jump in what it follows).
+    void setCamera(CameraRig camera);
 
     // Where character i of n starts on the floor: a row across the stage, 1.1 m apart,
     // with a slight arc toward the camera.
@@ -101,6 +115,7 @@ private:
         Actor* actor = nullptr;
         ActorPose pose;
         double depth = 0;  // along the camera's forward, m
+        bool failed = false;  // left out of this frame
     };
     struct Image {
         TextureRef ref;
@@ -116,6 +131,7 @@ private:
     StageOptions options_;
     std::vector<Slot> actors_;
     std::vector<std::uint32_t> order_;
+    std::vector<ActorFailure> failures_;
     Image backdrop_, floor_, shadow_;
     Camera camera_;
     FrameContext context_;
