@@ -16,6 +16,7 @@ puppet_library(firmware
     src/Check.cpp
     src/Devices.cpp
     src/EventLog.cpp
+    src/FailureStreak.cpp
     src/Kiosk.cpp
     src/Painter.cpp
     src/Pictures.cpp

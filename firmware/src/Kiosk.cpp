@@ -973,6 +973,7 @@ void Kiosk::Impl::onUnderstood(std::uint64_t serial, Result<std::shared_ptr<Char
 
 void Kiosk::Impl::clearStage() {
     actors.clear();
+    actorCast.clear();
     stage.reset();
     if (renderer) {
         for (std::uint64_t k : stageKeys) {
@@ -1021,11 +1022,13 @@ void Kiosk::Impl::buildStage(std::vector<CharacterAsset*> cast, bool show) {
         so.camera.base.distance = 3.4 + 0.75 * static_cast<double>(n > 0 ? n - 1 : 0);
         so.camera.base.focus = {0.0, 0.55, -0.1 * static_cast<double>(n > 1 ? 1 : 0)};
     }
+    so.skipFailingActors = true;  // one character that cannot be drawn must not stop the others
     stage = std::make_unique<scene::Stage>(so);
     stageForShow = show;
     stageTime0 = seconds();
     stageKeys.clear();
     actors.clear();
+    actorCast.clear();
     for (std::size_t i = 0; i < n; ++i) {
         CharacterAsset* c = cast[i];
         if (c == nullptr || !c->model) {
@@ -1041,6 +1044,7 @@ void Kiosk::Impl::buildStage(std::vector<CharacterAsset*> cast, bool show) {
             actor->play(clip->clip, clip->binding, 0.0);
             stage->add(*actor);
             actors.push_back(std::move(actor));
+            actorCast.push_back(c);
         }
     }
 }
@@ -1126,19 +1130,7 @@ void Kiosk::Impl::turnView() {
     }
     // yaw(t) = yaw + rate * t must hold after the swing.
     yaw = yawAfter - kOrbitRate * (st + swing);
-    for (auto& a : actors) {
-        stage->remove(*a);
-    }
-    if (renderer) {
-        for (std::uint64_t key : stageKeys) {
-            renderer->evict(key);
-        }
-    }
-    stageKeys.clear();
-    stage = std::make_unique<scene::Stage>(so);
-    for (auto& a : actors) {
-        stage->add(*a);
-    }
+    stage->setCamera(std::move(so.camera));  // the same floor and backdrop: nothing to rebuild
     const auto degrees = [](double a) {
         return std::to_string(std::lround(std::remainder(a, 2.0 * kPi) * 180.0 / kPi));
     };
@@ -1551,19 +1543,25 @@ void Kiosk::Impl::frame() {
             }
         }
         if (auto st = draw(*f); !st) {
-            log::error("kiosk", "draw: " + st.error().message);
-        }
-        if (auto st = dev.display->present(); !st) {
-            displayFailed("present: " + st.error().message);
+            // Not even the problem picture: the screen keeps the last frame it showed. A GPU
+            // that cannot draw for kDisplayGiveUp has the kiosk restarted (the watchdog).
+            displayFailed("draw: " + st.error().message);
+        } else if (auto pt = dev.display->present(); !pt) {
+            displayFailed("present: " + pt.error().message);
         } else {
             shown = true;
+        }
+        dropFailedActors();
+        const bool stageState = state == State::Attract || state == State::Show;
+        if (stageState && drawStreak.lasted(now()) >= kStageGiveUp) {
+            giveUpStage(drawError);
         }
     }
     if (shown) {
         displayWorked();
     }
     ++frameNo;
-    if (pendingShowEvent && state == State::Show) {
+    if (pendingShowEvent && state == State::Show && shown && !fellBack) {
         pendingShowEvent = false;
         // The first animated frame is on the screen now.
         const double sinceCapture =
@@ -1586,7 +1584,7 @@ void Kiosk::Impl::frame() {
                          static_cast<long long>(ms()));
         }
     }
-    if (displayFailures == 0 || now() - displayFailingSince < kDisplayGiveUp) {
+    if (displayStreak.lasted(now()) < kDisplayGiveUp) {
         service->feed(now());
     }
     if (opt.maxFrames > 0 && frameNo >= opt.maxFrames) {
@@ -1603,29 +1601,94 @@ void Kiosk::Impl::frame() {
 
 void Kiosk::Impl::displayFailed(const std::string& what) {
     const Instant t = now();
-    if (displayFailures++ == 0) {
-        displayFailingSince = displayLoggedAt = t;
+    const bool first = !displayStreak.failing();
+    if (!displayStreak.failed(t)) {
+        return;
+    }
+    if (first) {
         log::error("display", what);
         return;
     }
-    if (t - displayLoggedAt >= std::chrono::seconds(10)) {
-        displayLoggedAt = t;
-        const auto s = std::chrono::duration_cast<std::chrono::seconds>(t - displayFailingSince);
-        log::error("display", what + " (" + std::to_string(displayFailures) + " frames in " +
-                                  std::to_string(s.count()) + " s" +
-                                  (t - displayFailingSince >= kDisplayGiveUp
-                                       ? "; the watchdog is no longer fed: systemd restarts"
-                                       : "") +
-                                  ")");
-    }
+    log::error("display", what + " (" + displayStreak.tally(t) +
+                              (displayStreak.lasted(t) >= kDisplayGiveUp
+                                   ? "; the watchdog is no longer fed: systemd restarts"
+                                   : "") +
+                              ")");
 }
 
 void Kiosk::Impl::displayWorked() {
-    if (displayFailures > 0) {
-        log::info("display", "frames are shown again after " + std::to_string(displayFailures) +
-                                 " that failed");
-        displayFailures = 0;
+    if (const std::uint64_t n = displayStreak.ended(); n > 0) {
+        log::info("display", "frames are shown again after " + std::to_string(n) + " that failed");
     }
+}
+
+void Kiosk::Impl::dropFailedActors() {
+    if (!stage || stage->failures().empty()) {
+        return;
+    }
+    bool dropCurrent = false, rebuildAttract = false;
+    std::string why;
+    for (const scene::ActorFailure& failure : stage->failures()) {
+        CharacterAsset* asset = nullptr;
+        for (std::size_t i = 0; i < actors.size() && i < actorCast.size(); ++i) {
+            if (actors[i].get() == failure.actor) {
+                asset = actorCast[i];
+            }
+        }
+        if (asset == nullptr) {
+            continue;
+        }
+        why = failure.error.message;
+        log::error("stage", asset->name + " cannot be drawn and is left out: " + why);
+        if (current && asset == current.get()) {
+            dropCurrent = true;
+            continue;
+        }
+        rebuildAttract = true;
+        // Only this run's attract loop loses it: the gallery on disk keeps the entry.
+        for (auto it = galleryChars.begin(); it != galleryChars.end(); ++it) {
+            if (it->get() == asset) {
+                retire(*it);
+                galleryChars.erase(it);
+                break;
+            }
+        }
+        if (demo && asset == demo.get()) {
+            retire(demo);
+            demo.reset();
+        }
+    }
+    if (dropCurrent) {
+        clearStage();
+        retire(current);
+        current.reset();
+        showProblem(ProblemKind::Internal, "the character cannot be drawn: " + why, State::Attract);
+    } else if (rebuildAttract && state == State::Attract) {
+        setAttractStage();
+    }
+}
+
+void Kiosk::Impl::giveUpStage(const std::string& why) {
+    if (actors.empty()) {
+        return;
+    }
+    if (state == State::Show && current) {
+        clearStage();
+        retire(current);
+        current.reset();
+        showProblem(ProblemKind::Internal, "the show cannot be drawn: " + why, State::Attract);
+        return;
+    }
+    log::error("stage", "the attract loop cannot be drawn (" + why + "): it goes on without its " +
+                            std::to_string(actors.size()) + " characters until a restart");
+    for (auto& c : galleryChars) {
+        retire(c);
+    }
+    galleryChars.clear();
+    retire(demo);
+    demo.reset();
+    note("attract stage given up: " + why);
+    setAttractStage();
 }
 
 // --- the public face -------------------------------------------------------------------------

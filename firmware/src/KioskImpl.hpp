@@ -25,6 +25,7 @@
 #include <puppet/firmware/Characters.hpp>
 #include <puppet/firmware/Devices.hpp>
 #include <puppet/firmware/EventLog.hpp>
+#include <puppet/firmware/FailureStreak.hpp>
 #include <puppet/firmware/Kiosk.hpp>
 #include <puppet/firmware/Painter.hpp>
 #include <puppet/firmware/Pictures.hpp>
@@ -300,8 +301,19 @@ struct Kiosk::Impl {
     static constexpr Duration kDisplayGiveUp = std::chrono::seconds(10);
     void displayFailed(const std::string& what);
     void displayWorked();
-    std::uint64_t displayFailures = 0;  // frames in a row
-    Instant displayFailingSince{}, displayLoggedAt{};
+    FailureStreak displayStreak;
+    // A frame the renderer refuses shows the problem picture instead (drawFallback). A stage
+    // that cannot be drawn for kStageGiveUp is given up (giveUpStage): the show ends with the
+    // problem picture, the attract loop goes on without its characters. An actor that fails on
+    // its own is left out of the stage at once (dropFailedActors).
+    static constexpr Duration kStageGiveUp = std::chrono::seconds(1);
+    Status drawFallback(const display::Frame& f, const render::RenderTarget& target);
+    void giveUpStage(const std::string& why);
+    void dropFailedActors();
+    FailureStreak drawStreak, stageStreak;
+    std::string drawError;                   // the latest refusal, for giveUpStage
+    bool fellBack = false;                   // this frame shows the problem picture instead
+    std::vector<CharacterAsset*> actorCast;  // the asset each of `actors` plays
 };
 
 }  // namespace puppet::firmware

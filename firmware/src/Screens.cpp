@@ -240,15 +240,21 @@ void Kiosk::Impl::drawProblem(float w, float h) {
 }
 
 Status Kiosk::Impl::draw(const display::Frame& f) {
+    fellBack = false;
     const int w = f.width, h = f.height;
     const double st = seconds() - stageTime0;
-    const bool stageState =
-        state == State::Attract || state == State::Show || (state == State::Check && false);
+    const bool stageState = state == State::Attract || state == State::Show;
     if (stageState && stage) {
         if (auto s = stage->frame(st, w, h, list); !s) {
-            log::error("stage", s.error().message);
+            if (stageStreak.failed(now())) {
+                log::error("stage", s.error().message + " (" + stageStreak.tally(now()) + ")");
+            }
             list.clear();
-        } else if (stageKeys.empty()) {
+        } else if (const std::uint64_t n = stageStreak.ended(); n > 0) {
+            log::info("stage", "the stage is drawn again after " + std::to_string(n) +
+                                   " frames that failed");
+        }
+        if (stageKeys.empty() && !stageStreak.failing()) {
             // The stage's own textures (backdrop, floor, shadow) come first in its list.
             const std::size_t n =
                 std::min<std::size_t>(list.textures.size(), actors.empty() ? 2 : 3);
@@ -312,6 +318,34 @@ Status Kiosk::Impl::draw(const display::Frame& f) {
     target.srgb = f.srgb;
     target.samples = f.samples;
     target.stencilBits = f.stencilBits;
+    auto drawn = renderer->draw(list, target);
+    if (drawn) {
+        if (const std::uint64_t n = drawStreak.ended(); n > 0) {
+            log::info("render", "frames are drawn again after " + std::to_string(n) +
+                                    " that the renderer refused");
+        }
+        return drawn;
+    }
+    if (drawError != drawn.error().message) {
+        drawError = drawn.error().message;
+    }
+    if (drawStreak.failed(now())) {
+        log::error("render", "the frame could not be drawn: " + drawError + " (" +
+                                 drawStreak.tally(now()) + "); the problem picture instead");
+    }
+    fellBack = true;
+    return drawFallback(f, target);
+}
+
+Status Kiosk::Impl::drawFallback(const display::Frame& f, const render::RenderTarget& target) {
+    // What the framebuffer holds after a refused draw is undefined: the child sees the
+    // friendly "something went wrong" picture on the problem screen's blue instead.
+    const float w = static_cast<float>(f.width), h = static_cast<float>(f.height);
+    list.clear();
+    list.clearColor = tint(74, 92, 140);
+    painter.begin(list, f.width, f.height);
+    painter.fit(pictures->problem(ProblemKind::Internal), {w * 0.1f, h * 0.04f, w * 0.8f, h * 0.7f},
+                kWhite);
     return renderer->draw(list, target);
 }
 
