@@ -261,6 +261,45 @@ TEST(Gallery, QuarantineKeepsOnlyTheNewestFiles) {
     EXPECT_EQ((*q)[1].name, "entry-0000000005.ppg");
 }
 
+TEST(Gallery, EntriesFromANewerFirmwareAreLeftInPlaceAfterARollback) {
+    // 20 characters saved by a firmware whose entry format is version 2; this build reads 1.
+    // They are not damaged: none may be quarantined, let alone deleted by the quarantine's cap.
+    MemoryFileSystem fs;
+    auto config = memoryConfig();
+    config.maxQuarantined = 2;
+    std::vector<std::vector<std::uint8_t>> newer;
+    {
+        auto g = Gallery::open(fs, config);  // the newer firmware's gallery, 48 entries at most
+        ASSERT_TRUE(g);
+        for (int i = 1; i <= 20; ++i) {
+            auto id = (*g)->save(makeEntry("n" + std::to_string(i), i));
+            ASSERT_TRUE(id);
+            const std::string f = "/gallery/" + Gallery::fileName(*id);
+            auto bytes = *fs.contents(f);
+            bytes[8] = 2;  // the header's version
+            fs.setContents(f, bytes);
+            newer.push_back(bytes);
+        }
+    }
+    config.maxEntries = 4;  // and this one keeps fewer: the bounds count only what it reads
+    for (int boot = 0; boot < 2; ++boot) {
+        auto g = Gallery::open(fs, config);
+        ASSERT_TRUE(g);
+        EXPECT_EQ((*g)->size(), static_cast<std::size_t>(boot)) << "only what this build saved";
+        ASSERT_EQ((*g)->problems().size(), 20u);
+        EXPECT_FALSE((*g)->problems()[0].quarantined);
+        EXPECT_NE((*g)->problems()[0].reason.find("version 2"), std::string::npos);
+        EXPECT_FALSE(fs.exists("/gallery/quarantine/entry-0000000001.ppg"));
+        auto id = (*g)->save(makeEntry("after the rollback", 99 + boot));
+        ASSERT_TRUE(id);
+        EXPECT_EQ(*id, 21u + static_cast<EntryId>(boot)) << "ids stay above the newer entries";
+    }
+    for (std::size_t i = 0; i < newer.size(); ++i) {
+        EXPECT_EQ(fs.contents("/gallery/" + Gallery::fileName(i + 1)), newer[i])
+            << "entry " << i + 1 << " untouched";
+    }
+}
+
 TEST(Gallery, LeftoverTemporaryFileIsRemovedOnOpen) {
     MemoryFileSystem fs;
     ASSERT_TRUE(Gallery::open(fs, memoryConfig()));

@@ -172,6 +172,10 @@ Status Gallery::scan() {
             continue;
         }
         auto entry = decode(*bytes);
+        if (!entry && entry.error().code == Errc::Unsupported) {
+            keepUnread(d.name, entry.error().message);
+            continue;
+        }
         if (!entry) {
             quarantine(d.name, entry.error().message);
             continue;
@@ -331,6 +335,11 @@ Result<GalleryEntry> Gallery::load(EntryId id) {
         return fail(Errc::IoError, "cannot read " + name + ": " + sysText(bytes.error()));
     }
     auto entry = decode(*bytes);
+    if (!entry && entry.error().code == Errc::Unsupported) {
+        items_.erase(it);
+        keepUnread(name, entry.error().message);
+        return fail(Errc::Unsupported, name + ": " + entry.error().message + "; left in place");
+    }
     if (!entry) {
         items_.erase(it);
         quarantine(name, entry.error().message);
@@ -338,6 +347,13 @@ Result<GalleryEntry> Gallery::load(EntryId id) {
                                        "); it was moved to quarantine");
     }
     return entry;
+}
+
+void Gallery::keepUnread(const std::string& file, const std::string& reason) {
+    // Not damaged: written by a newer firmware (a rollback). It stays where it is, untouched
+    // and never counted against the bounds, for the newer firmware to show again.
+    problems_.push_back(GalleryProblem{file, reason, false});
+    log::warning(kComponent, file + " is from a newer firmware (" + reason + "); left in place");
 }
 
 void Gallery::quarantine(const std::string& file, const std::string& reason) {

@@ -53,7 +53,8 @@ struct GalleryItem {
 struct GalleryProblem {
     std::string file;          // the name it had in the gallery folder
     std::string reason;        // what was wrong
-    bool quarantined = false;  // moved to quarantine/ (false: could not even be moved)
+    bool quarantined = false;  // moved to quarantine/ (false: a newer firmware's entry, left in
+                               // place, or one that could not even be moved)
 };
 
 class Gallery {
@@ -92,6 +93,7 @@ private:
     Status scan();
     Status validate(const GalleryEntry& entry) const;
     Status writeEntry(EntryId id, const std::vector<std::uint8_t>& bytes, const char* what);
+    void keepUnread(const std::string& file, const std::string& reason);
     void quarantine(const std::string& file, const std::string& reason);
     void enforceBounds(EntryId keep);
     std::string path(const std::string& name) const { return joinPath(config_.root, name); }
