@@ -7,6 +7,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/drivers/Camera.hpp>
 #include <puppet/drivers/FakeCamera.hpp>
 #include <puppet/testing/TestData.hpp>
 
@@ -139,6 +140,58 @@ TEST_F(FakeCameraTest, BadSourcesAreRefusedWithTheReason) {
     EXPECT_THROW(FakeCamera(loop_, {cv::Mat(4, 4, CV_8UC3)}, config), std::runtime_error);
     config.fps = 10;
     EXPECT_THROW(FakeCamera(loop_, {cv::Mat(4, 4, CV_8UC1)}, config), std::runtime_error);
+}
+
+TEST_F(FakeCameraTest, ACameraPluggedInAfterTheStartIsFoundAndTakesOver) {
+    // No camera at boot: the kiosk's camera says so, keeps the wish for a preview and looks
+    // again every second; the third look finds one.
+    cv::Mat page(480, 640, CV_8UC3, cv::Scalar(230, 230, 230));
+    FakeCameraConfig config;
+    config.fps = 10;
+    int looks = 0;
+    WaitingCamera cam(
+        loop_,
+        [&](std::string& why) -> std::unique_ptr<Camera> {
+            if (++looks < 3) {
+                why = "v4l2: no /dev/video* device";
+                return nullptr;
+            }
+            return std::make_unique<FakeCamera>(loop_, std::vector<cv::Mat>{page}, config);
+        },
+        "no camera found", 1s);
+    cam.setFrameHandler([this](const Frame& f) { frames_.push_back(f.bgr.clone()); });
+    cam.setStatusHandler([this](const DeviceEvent& e) { events_.push_back(e); });
+    EXPECT_FALSE(cam.connected());
+    EXPECT_EQ(cam.backendName(), "null");
+    const auto preview = cam.startPreview();
+    ASSERT_FALSE(preview);
+    EXPECT_EQ(preview.error().code, Errc::NotFound);
+    EXPECT_TRUE(cam.previewWanted()) << "the wish is kept";
+    EXPECT_FALSE(cam.captureStill([](Result<Frame>) {}));
+    EXPECT_NE(cam.description().find("looking for one every 1000 ms"), std::string::npos);
+
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 2500ms));
+    EXPECT_EQ(looks, 2);
+    EXPECT_TRUE(events_.empty()) << "a look that finds nothing is not news";
+    EXPECT_TRUE(frames_.empty());
+
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1000ms));
+    EXPECT_EQ(looks, 3);
+    EXPECT_TRUE(cam.connected());
+    EXPECT_EQ(cam.backendName(), "fake");
+    ASSERT_EQ(kinds(), std::vector<DeviceEventKind>{DeviceEventKind::Reconnected});
+    EXPECT_NE(events_[0].message.find("a camera was found"), std::string::npos);
+    const std::size_t sinceFound = frames_.size();  // found half a second ago
+    EXPECT_GE(sinceFound, 4u);
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 1000ms));
+    EXPECT_EQ(frames_.size(), sinceFound + 10) << "the preview asked for at boot, at 10 fps";
+    std::optional<Result<Frame>> still;
+    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) { still = std::move(r); }));
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 200ms));
+    ASSERT_TRUE(still && *still);
+    EXPECT_EQ((*still)->bgr.size(), page.size());
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 5s));
+    EXPECT_EQ(looks, 3) << "no more looking once found";
 }
 
 TEST(CameraFactory, ForcedFakeCamera) {

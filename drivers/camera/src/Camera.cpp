@@ -1,3 +1,5 @@
+#include <exception>
+#include <string>
 #include <vector>
 
 #include <puppet/base/Log.hpp>
@@ -20,6 +22,74 @@ void Camera::report(DeviceEventKind kind, std::string message, Instant time) con
                "camera", message);
     if (status_) {
         status_(DeviceEvent{kind, std::move(message), time});
+    }
+}
+
+WaitingCamera::WaitingCamera(EventLoop& loop, Opener open, std::string why, Duration interval)
+    : loop_(loop),
+      open_(std::move(open)),
+      why_(std::move(why)),
+      interval_(interval),
+      timer_(loop, [this] { look(); }) {
+    timer_.start(interval_);
+}
+
+std::string_view WaitingCamera::backendName() const {
+    return inner_ ? inner_->backendName() : "null";
+}
+
+std::string WaitingCamera::description() const {
+    if (inner_) {
+        return inner_->description();
+    }
+    return "no camera (" + why_ + "); looking for one every " +
+           std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(interval_).count()) +
+           " ms";
+}
+
+Status WaitingCamera::startPreview() {
+    wantPreview_ = true;
+    return inner_ ? inner_->startPreview() : fail(Errc::NotFound, why_);
+}
+
+void WaitingCamera::stopPreview() {
+    wantPreview_ = false;
+    if (inner_) {
+        inner_->stopPreview();
+    }
+}
+
+Status WaitingCamera::captureStill(StillHandler done) {
+    return inner_ ? inner_->captureStill(std::move(done)) : fail(Errc::NotFound, why_);
+}
+
+void WaitingCamera::look() {
+    ++attempts_;
+    std::string why;
+    std::unique_ptr<Camera> found;
+    try {
+        found = open_(why);
+    } catch (const std::exception& e) {
+        why = e.what();
+    }
+    if (!found) {
+        if (!why.empty() && why != why_) {
+            log::debug("camera", "still no camera: " + why);
+            why_ = std::move(why);
+        }
+        timer_.start(interval_);
+        return;
+    }
+    inner_ = std::move(found);
+    inner_->setFrameHandler([this](const Frame& f) { emitFrame(f); });
+    inner_->setStatusHandler(
+        [this](const DeviceEvent& e) { report(e.kind, e.message, e.time); });
+    report(DeviceEventKind::Reconnected, "a camera was found: " + inner_->description(),
+           loop_.now());
+    if (wantPreview_) {
+        if (auto s = inner_->startPreview(); !s) {
+            report(DeviceEventKind::Error, "preview: " + s.error().message, loop_.now());
+        }
     }
 }
 
@@ -48,7 +118,36 @@ Opened<Camera> openCamera(EventLoop& loop, const CameraConfig& config) {
         for (const auto& f : opened.failures) {
             why += "; " + f;
         }
-        opened.device = std::make_unique<NullCamera>(why);
+        // The cameras that failed are tried again, quietly, until one works: the configured
+        // one, or in "auto" V4L2 (a USB camera plugged in later; a camera on the CSI connector
+        // needs a reboot anyway, and libcamera logs every start of its camera manager).
+        std::vector<B> real;
+        for (const B& b : backends) {
+            const bool again = b.name == config.backend ||
+                               (config.backend == "auto" && b.likely && b.name != "libcamera");
+            if (b.name != "null" && again) {
+                real.push_back(b);
+            }
+        }
+        if (real.empty()) {
+            opened.device = std::make_unique<NullCamera>(why);
+            return opened;
+        }
+        auto open = [&loop, config, real = std::move(real)](std::string& failure) {
+            std::unique_ptr<Camera> c;
+            failure.clear();
+            for (const B& b : real) {
+                try {
+                    if ((c = b.make(loop, config))) {
+                        return c;
+                    }
+                } catch (const std::exception& e) {
+                    failure += (failure.empty() ? "" : "; ") + std::string(b.name) + ": " + e.what();
+                }
+            }
+            return c;
+        };
+        opened.device = std::make_unique<WaitingCamera>(loop, std::move(open), why);
     }
     return opened;
 }

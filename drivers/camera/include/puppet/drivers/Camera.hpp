@@ -9,6 +9,7 @@
 // camera module, LibcameraCamera.hpp, when PUPPET_HAVE_LIBCAMERA), a fake (FakeCamera.hpp:
 // images from files with faults on demand), and null.
 
+#include <chrono>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -110,6 +111,39 @@ protected:
 private:
     FrameHandler frames_;
     DeviceEventHandler status_;
+};
+
+// No camera at start (a USB camera plugged in later, or one that enumerates after the service
+// started): says so like NullCamera, and asks `open` for one every `interval`. When one opens it
+// takes over: Reconnected is reported and a preview that was asked for starts.
+class WaitingCamera final : public Camera {
+public:
+    // Returns a camera, or nullptr with `why` set; called on the loop's thread, must not log
+    // every attempt.
+    using Opener = std::function<std::unique_ptr<Camera>(std::string& why)>;
+    WaitingCamera(EventLoop& loop, Opener open, std::string why,
+                  Duration interval = std::chrono::seconds(1));
+
+    std::string_view backendName() const override;
+    std::string description() const override;
+    bool connected() const override { return inner_ && inner_->connected(); }
+    Status startPreview() override;
+    void stopPreview() override;
+    bool previewWanted() const override { return wantPreview_; }
+    Status captureStill(StillHandler done) override;
+    std::uint64_t attempts() const { return attempts_; }
+
+private:
+    void look();
+
+    EventLoop& loop_;
+    Opener open_;
+    std::string why_;
+    Duration interval_;
+    Timer timer_;
+    std::unique_ptr<Camera> inner_;
+    bool wantPreview_ = false;
+    std::uint64_t attempts_ = 0;
 };
 
 // No camera: says so on every request.
