@@ -289,6 +289,37 @@ TEST_F(V4l2Camera_Fake, BadFramesAreDroppedAndReportedNotFatal) {
     EXPECT_EQ(cam.stats().dropped, 4u);
 }
 
+TEST_F(V4l2Camera_Fake, FramesWhileTheStillsExposureSettlesAreCheckedNotDecoded) {
+    // The two frames dropped after the switch to 1600x1200 MJPEG are not decoded: the first
+    // has its headers lost in transfer (it would not decode) and still counts as settling time,
+    // and the third frame is the still, as with clean frames.
+    auto& cam = open();
+    ASSERT_TRUE(cam.startPreview());
+    ASSERT_TRUE(frame());
+    std::optional<Result<Frame>> still;
+    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) { still = std::move(r); }));
+    device_->corruptNextFrame();
+    ASSERT_TRUE(frame());
+    ASSERT_TRUE(frame());
+    EXPECT_FALSE(still);
+    EXPECT_EQ(cam.stats().dropped, 0u) << "never decoded, so never found undecodable";
+    EXPECT_TRUE(events_.empty());
+    ASSERT_TRUE(frame());
+    ASSERT_TRUE(still && *still);
+    EXPECT_GT(cv::PSNR((*still)->bgr, sceneAt(1600, 1200)), 30.0);
+    // A settling frame cut short is still refused (cheaply: no EOI marker).
+    still.reset();
+    ASSERT_TRUE(cam.captureStill([&](Result<Frame> r) { still = std::move(r); }));
+    device_->truncateNextFrame();
+    ASSERT_TRUE(frame());
+    EXPECT_EQ(cam.stats().dropped, 1u);
+    for (int i = 0; i < 3; ++i) {
+        EXPECT_FALSE(still) << "frame " << i;
+        ASSERT_TRUE(frame());
+    }
+    ASSERT_TRUE(still && *still);
+}
+
 TEST_F(V4l2Camera_Fake, NoFramesTimesOutRestartsThenReopens) {
     auto& cam = open();
     ASSERT_TRUE(cam.startPreview());

@@ -629,11 +629,19 @@ void V4l2Camera::onReadable(short revents) {
             (b.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC
                 ? plausibleTimestamp(fromTimeval(b.timestamp), now)
                 : now;
+        // A frame dropped while the exposure settles in the still's mode is only checked: each
+        // decode would be a full-resolution one on the loop's thread, for nothing.
+        const bool settling =
+            pendingStill_ && stream_ == Stream::Still && active_ == stillMode_ && skipLeft_ > 0;
+        const std::size_t used = std::min<std::size_t>(b.bytesused, buf.length);
         Status decoded;
         if ((b.flags & V4L2_BUF_FLAG_ERROR) != 0) {
             decoded = fail(Errc::Corrupt, "the driver flagged the buffer as damaged");
+        } else if (settling) {
+            if (*format == PixelFormat::Mjpeg) {
+                decoded = checkJpeg(std::span(static_cast<const std::uint8_t*>(buf.data), used));
+            }
         } else {
-            const std::size_t used = std::min<std::size_t>(b.bytesused, buf.length);
             decoded = decodeFrame(
                 *format, std::span(static_cast<const std::uint8_t*>(buf.data), used), active_.width,
                 active_.height, *format == PixelFormat::Yuyv ? stride_ : 0, bgr_);
