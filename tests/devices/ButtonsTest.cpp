@@ -146,6 +146,47 @@ TEST_F(ButtonScript, ButtonsAreIndependent) {
     EXPECT_EQ(seen[3].held, 285ms);
 }
 
+TEST(ButtonDebouncer, ALevelReadAfterLostEdgesEndsThePressWithoutAFalseLongPress) {
+    // A bouncy press while the loop was busy: the kernel queued the first edges and dropped the
+    // rest, the release among them. The line's level read after the queue was drained is up.
+    FakeClock clock;
+    EventLoop loop(clock);
+    ButtonTiming timing;
+    timing.debounce = 20ms;
+    timing.longPress = 800ms;
+    ButtonDebouncer d(loop, {"capture"}, timing);
+    std::vector<ButtonAction> seen;
+    d.setHandler([&](const ButtonEvent& e) { seen.push_back(e.action); });
+    d.setInitial(0, false);
+    const Instant t0 = clock.now();
+    d.onLevel(0, true, t0);  // the queued edges: down ... (the up that followed was lost)
+    d.onLevelRead(0, true, t0 + 5ms);  // read while still down: no new edge
+    ASSERT_TRUE(runFakeTime(loop, clock, 100ms));
+    ASSERT_EQ(seen, std::vector<ButtonAction>{ButtonAction::Press}) << "pressed at t0 + 20 ms";
+    d.onLevelRead(0, false, clock.now());  // the level after the lost release
+    ASSERT_TRUE(runFakeTime(loop, clock, 2s));
+    EXPECT_EQ(seen, (std::vector<ButtonAction>{ButtonAction::Press, ButtonAction::Release}))
+        << "released, and no long press 800 ms later";
+    EXPECT_FALSE(d.pressed(0));
+}
+
+TEST(ButtonDebouncer, AnUnchangedLevelReadDoesNotDelayTheEdge) {
+    FakeClock clock;
+    EventLoop loop(clock);
+    ButtonTiming timing;
+    timing.debounce = 20ms;
+    ButtonDebouncer d(loop, {"capture"}, timing);
+    std::vector<Instant> at;
+    d.setHandler([&](const ButtonEvent& e) { at.push_back(e.time); });
+    d.setInitial(0, false);
+    const Instant t0 = clock.now();
+    d.onLevel(0, true, t0);
+    d.onLevelRead(0, true, t0 + 15ms);  // the same level: not an edge
+    ASSERT_TRUE(runFakeTime(loop, clock, 21ms));
+    ASSERT_EQ(at.size(), 1u) << "settled 20 ms after the edge, not after the read";
+    EXPECT_EQ(at[0], t0);
+}
+
 TEST(ButtonScriptParse, ErrorsNameTheLineAndTheProblem) {
     const std::vector<ButtonLine> lines = {{"capture", "17", true}};
     auto expectError = [&](const std::string& text, const std::string& part) {

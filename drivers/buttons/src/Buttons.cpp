@@ -72,6 +72,12 @@ void ButtonDebouncer::onLevel(std::size_t button, bool pressed, Instant t) {
     s.settleTimer.startAt(t + timing_.debounce);
 }
 
+void ButtonDebouncer::onLevelRead(std::size_t button, bool pressed, Instant t) {
+    if (button < states_.size() && states_[button]->raw != pressed) {
+        onLevel(button, pressed, t);
+    }
+}
+
 bool ButtonDebouncer::pressed(std::size_t button) const {
     return button < states_.size() && states_[button]->stable;
 }

@@ -144,6 +144,11 @@ GpiodButtons::GpiodButtons(EventLoop& loop, const GpioButtonsConfig& config) {
                         const bool high = ev.event_type == gpiod::line_event::RISING_EDGE;
                         impl_->debouncer.onLevel(index, high != line.activeLow, t);
                     }
+                    // The kernel keeps 16 events per line and drops the rest: after a burst
+                    // (a bouncy switch while the loop was busy) the last edge, a release, may be
+                    // lost. The level now says where the button really is.
+                    impl_->debouncer.onLevelRead(
+                        index, (line.line.get_value() == 0) == line.activeLow, impl_->loop.now());
                 } catch (const std::exception& e) {
                     report(DeviceEventKind::Error,
                            "button '" + impl_->debouncer.names()[index] +

@@ -85,6 +85,9 @@ public:
     void setInitial(std::size_t button, bool pressed);
     // An edge: the raw logical level (true = pressed) at time t.
     void onLevel(std::size_t button, bool pressed, Instant t);
+    // The level read from the line at t: an edge only when it differs from the last raw level
+    // (an edge whose event was lost: the kernel drops events once a line's queue is full).
+    void onLevelRead(std::size_t button, bool pressed, Instant t);
     bool pressed(std::size_t button) const;
     const std::vector<std::string>& names() const { return names_; }
 
