@@ -146,15 +146,21 @@ TEST(BvhMalformed, BadChannels) {
     refused(replaced(kGood, "CHANNELS 3 Xrotation Yrotation Zrotation\n",
                      "CHANNELS 3 Xrotation Yrotation Zrotation\nCHANNELS 1 Xrotation\n"),
             Errc::ParseError, "line 10: a second CHANNELS line in joint 'Chest'");
+    refused(replaced(kGood, "CHANNELS 3 Xrotation Yrotation Zrotation\n",
+                     "CHANNELS 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n"),
+            Errc::ParseError, "line 10: a second CHANNELS line in joint 'Chest'");
     refused(replaced(kGood, "      OFFSET 0 5 0\n", "      OFFSET 0 5 0\n CHANNELS 1 Xrotation\n"),
             Errc::ParseError, "line 13: an End Site has no CHANNELS");
 }
 
 TEST(BvhMalformed, AbsurdHeaderValues) {
     refused(replaced(kGood, "Frames: 2", "Frames: 99999999999"), Errc::TooLarge,
-            "line 17: Frames: 99999999999 exceeds the limit of 2000000 frames");
-    refused(replaced(kGood, "Frames: 2", "Frames: 1999999"), Errc::ParseError,
-            "line 17: Frames: 1999999 needs 17999991 values but only 49 bytes follow (truncated "
+            "line 17: Frames: 99999999999 exceeds the limit of 216000 frames");
+    // 4 MB of one-channel frames would become 140 MB of clip: half an hour at 120 fps is enough.
+    refused(replaced(kGood, "Frames: 2", "Frames: 216001"), Errc::TooLarge,
+            "line 17: Frames: 216001 exceeds the limit of 216000 frames");
+    refused(replaced(kGood, "Frames: 2", "Frames: 215999"), Errc::ParseError,
+            "line 17: Frames: 215999 needs 1943991 values but only 49 bytes follow (truncated "
             "file or wrong "
             "frame count)");
     refused(replaced(kGood, "Frames: 2", "Frames: 0"), Errc::ParseError,

@@ -163,6 +163,7 @@ private:
     Bvh bvh_;
     std::vector<int> open_;  // nodes whose '}' is pending, innermost last
     std::vector<bool> hasOffset_;
+    std::vector<bool> hasChannels_;  // a CHANNELS line was read (CHANNELS 0 included)
     std::uint32_t joints_ = 0;
     std::uint32_t endSites_ = 0;
     std::uint32_t framesLine_ = 0;
@@ -206,6 +207,7 @@ Status Parser::openNode(std::string_view name, bool endSite, std::uint32_t line)
                         : std::string(name);
     bvh_.nodes.push_back(std::move(node));
     hasOffset_.push_back(false);
+    hasChannels_.push_back(false);
     (endSite ? endSites_ : joints_)++;
     open_.push_back(static_cast<int>(bvh_.nodes.size() - 1));
     if (!braceSeen) {
@@ -255,9 +257,10 @@ Status Parser::hierarchy() {
             if (node.endSite) {
                 return error(t.line, "an End Site has no CHANNELS");
             }
-            if (node.channelCount != 0) {
+            if (hasChannels_[static_cast<std::size_t>(current)]) {
                 return error(t.line, "a second CHANNELS line in " + where);
             }
+            hasChannels_[static_cast<std::size_t>(current)] = true;
             const Token count = next();
             std::uint64_t n = 0;
             if (!parseCount(count.text, n) || n > 6) {

@@ -78,7 +78,7 @@ struct BvhLimits {
     std::uint64_t maxBytes = 128ull << 20;  // file size
     std::uint32_t maxJoints = 2048;         // ROOT + JOINT entries (End Sites likewise)
     std::uint32_t maxDepth = 256;           // nesting of joints
-    std::uint32_t maxFrames = 2'000'000;
+    std::uint32_t maxFrames = 216'000;      // 30 minutes at 120 fps (the data's longest: 3602)
     std::uint32_t maxChannels = 6 * 2048;  // values per frame
     std::uint64_t maxValues = 32'000'000;  // frames x channels (8 bytes each in memory)
 };

@@ -24,7 +24,8 @@ namespace puppet::motion {
 
 inline constexpr std::string_view kClipMagic = "PUPCLIP";
 inline constexpr std::uint32_t kClipFileVersion = 1;
-inline constexpr std::uint32_t kMaxClipFrames = 2'000'000;
+// 30 minutes at 120 fps: a clip file of at most 47 MB, which a kiosk loads without trouble.
+inline constexpr std::uint32_t kMaxClipFrames = 216'000;
 inline constexpr std::uint64_t kMaxClipFileBytes =
     std::uint64_t{kMaxClipFrames} * kClipPoints * 12 + (1u << 20);
 
