@@ -159,7 +159,7 @@ TEST(ButtonDebouncer, ALevelReadAfterLostEdgesEndsThePressWithoutAFalseLongPress
     d.setHandler([&](const ButtonEvent& e) { seen.push_back(e.action); });
     d.setInitial(0, false);
     const Instant t0 = clock.now();
-    d.onLevel(0, true, t0);  // the queued edges: down ... (the up that followed was lost)
+    d.onLevel(0, true, t0);            // the queued edges: down ... (the up that followed was lost)
     d.onLevelRead(0, true, t0 + 5ms);  // read while still down: no new edge
     ASSERT_TRUE(runFakeTime(loop, clock, 100ms));
     ASSERT_EQ(seen, std::vector<ButtonAction>{ButtonAction::Press}) << "pressed at t0 + 20 ms";

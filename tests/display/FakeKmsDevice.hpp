@@ -104,6 +104,7 @@ public:
 
     bool autoVsync = true;  // complete each flip at once
     bool failAtomic = false;
+    bool loseFlipEvents = false;
     int framebuffersAdded = 0, atomicCalls = 0, legacyCalls = 0, modesets = 0, flipsQueued = 0,
         releases = 0;
     BufferId onScreen = 0, inFlight = 0;
@@ -122,6 +123,10 @@ private:
             return fail(Errc::DeviceError, "EBUSY");
         }
         ++flipsQueued;
+        if (loseFlipEvents) {  // the flip happens, but its event never reaches the fd
+            onScreen = bufferOf(fb);
+            return {};
+        }
         inFlight = bufferOf(fb);
         if (autoVsync) {
             vsync();

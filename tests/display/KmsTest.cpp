@@ -144,6 +144,28 @@ TEST(KmsPresenter, WaitsForTheFlipBeforeQueuingAnother) {
     EXPECT_TRUE(dev.violations.empty()) << dev.violations.front();
 }
 
+TEST(KmsPresenter, AFlipEventThatNeverComesCostsTwoFramesNotEveryFrame) {
+    FakeKmsDevice dev(3);
+    Presenter p(dev);
+    ASSERT_TRUE(p.present(20ms));  // modeset
+    ASSERT_TRUE(p.present(20ms));  // a flip, and its event
+    dev.loseFlipEvents = true;
+    ASSERT_TRUE(p.present(20ms));  // this flip's event is lost
+    dev.loseFlipEvents = false;
+    EXPECT_FALSE(p.present(20ms)) << "the first wait out: perhaps only late";
+    const int modesets = dev.modesets;
+    ASSERT_TRUE(p.present(20ms)) << "the second: taken as lost, the mode set again";
+    EXPECT_EQ(dev.modesets, modesets + 1);
+    EXPECT_FALSE(p.flipPending());
+    const std::uint64_t flips = p.flips();
+    for (int i = 0; i < 10; ++i) {
+        ASSERT_TRUE(p.present(20ms)) << "a wait that timed out would fail: flips work again";
+    }
+    EXPECT_EQ(p.flips(), flips + 9) << "each completed with its event";
+    EXPECT_EQ(dev.modesets, modesets + 1);
+    EXPECT_TRUE(dev.violations.empty()) << dev.violations.front();
+}
+
 TEST(KmsPresenter, CachesOneFramebufferPerBufferObject) {
     FakeKmsDevice dev(3);
     Presenter p(dev);

@@ -13,7 +13,7 @@ using namespace std::chrono_literals;
 TEST(FailureStreak, LogsTheFirstFailureThenOncePerPeriodAndCountsTheStreak) {
     FailureStreak s(10s);
     const drivers::Instant t0{};
-    std::vector<int> logged;  // frame numbers whose failure was to be logged
+    std::vector<int> logged;             // frame numbers whose failure was to be logged
     for (int f = 0; f < 60 * 25; ++f) {  // 25 s of failing frames at 60 fps
         if (s.failed(t0 + f * 16667us)) {
             logged.push_back(f);

@@ -241,7 +241,7 @@ TEST(Stage, AKioskStageLeavesFailingActorsOutAndSaysWhy) {
     EXPECT_TRUE(stage.failures().empty());
     EXPECT_EQ(list.commands.size(), 2u + 3u + 3u) << "backdrop, floor, 3 shadows, 3 cards";
 
-    a.failAt_ = 1.0;         // advance() fails
+    a.failAt_ = 1.0;        // advance() fails
     c.breakAppend_ = true;  // append() fails after adding some of its data
     ASSERT_TRUE(stage.frame(1.0, 320, 240, list)) << "the stage itself is fine";
     EXPECT_EQ(actorIds(list), std::vector<std::uint32_t>{2});

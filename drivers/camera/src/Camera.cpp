@@ -43,7 +43,8 @@ std::string WaitingCamera::description() const {
         return inner_->description();
     }
     return "no camera (" + why_ + "); looking for one every " +
-           std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(interval_).count()) +
+           std::to_string(
+               std::chrono::duration_cast<std::chrono::milliseconds>(interval_).count()) +
            " ms";
 }
 
@@ -82,8 +83,7 @@ void WaitingCamera::look() {
     }
     inner_ = std::move(found);
     inner_->setFrameHandler([this](const Frame& f) { emitFrame(f); });
-    inner_->setStatusHandler(
-        [this](const DeviceEvent& e) { report(e.kind, e.message, e.time); });
+    inner_->setStatusHandler([this](const DeviceEvent& e) { report(e.kind, e.message, e.time); });
     report(DeviceEventKind::Reconnected, "a camera was found: " + inner_->description(),
            loop_.now());
     if (wantPreview_) {
@@ -142,7 +142,8 @@ Opened<Camera> openCamera(EventLoop& loop, const CameraConfig& config) {
                         return c;
                     }
                 } catch (const std::exception& e) {
-                    failure += (failure.empty() ? "" : "; ") + std::string(b.name) + ": " + e.what();
+                    failure +=
+                        (failure.empty() ? "" : "; ") + std::string(b.name) + ": " + e.what();
                 }
             }
             return c;

@@ -61,6 +61,11 @@ Status Presenter::waitForFlip(std::chrono::milliseconds timeout) {
             return fail(Errc::DeviceError,
                         std::string("poll on the DRM device: ") + std::strerror(errno));
         }
+        if (n > 0 && (p.revents & POLLIN) == 0) {
+            // Reading now would block (the device fd is blocking): an error, not an event.
+            return fail(Errc::DeviceError,
+                        "the DRM device reported an error while waiting for a flip");
+        }
         if (n > 0) {
             if (auto st = device_.handleEvents([this] { flipped(); }); !st) {
                 return st;
@@ -72,8 +77,16 @@ Status Presenter::waitForFlip(std::chrono::milliseconds timeout) {
 
 Status Presenter::present(std::chrono::milliseconds flipTimeout) {
     if (auto st = waitForFlip(flipTimeout); !st) {
-        return st;
+        if (pending_ == 0 || ++missedFlips_ < kMissedFlipsBeforeModeset) {
+            return st;
+        }
+        log::warning("display", st.error().message + ", " + std::to_string(missedFlips_) +
+                                    " times in a row: its event is taken as lost and the mode "
+                                    "is set again");
+        flipped();
+        modeSet_ = false;
     }
+    missedFlips_ = 0;
     auto buffer = device_.lockFrontBuffer();
     if (!buffer) {
         return tl::unexpected(buffer.error());

@@ -114,7 +114,7 @@ private:
     struct Slot {
         Actor* actor = nullptr;
         ActorPose pose;
-        double depth = 0;  // along the camera's forward, m
+        double depth = 0;     // along the camera's forward, m
         bool failed = false;  // left out of this frame
     };
     struct Image {

@@ -6,7 +6,10 @@
 // - the buffer that was on screen is released to the surface only after the flip that
 //   replaced it completed;
 // - framebuffers are created once per buffer object and cached on it;
-// - atomic first; when the driver refuses an atomic commit, legacy from then on (logged).
+// - atomic first; when the driver refuses an atomic commit, legacy from then on (logged);
+// - a flip whose event has not come for kMissedFlipsBeforeModeset waits in a row is taken as
+//   done (its event lost) and the next frame sets the mode again, which needs no event: a lost
+//   event must not leave every later frame waiting out the timeout.
 
 #include <chrono>
 #include <cstdint>
@@ -22,6 +25,8 @@ public:
     ~Presenter();  // waits (bounded) for a pending flip, then releases every buffer
     Presenter(const Presenter&) = delete;
     Presenter& operator=(const Presenter&) = delete;
+
+    static constexpr int kMissedFlipsBeforeModeset = 2;
 
     // Call after eglSwapBuffers: shows the new front buffer.
     Status present(std::chrono::milliseconds flipTimeout = std::chrono::milliseconds(500));
@@ -46,6 +51,7 @@ private:
     BufferId scanout_ = 0;  // on screen now
     BufferId pending_ = 0;  // queued flip, on screen after its event
     std::uint64_t flips_ = 0;
+    int missedFlips_ = 0;  // waits in a row that timed out
 };
 
 }  // namespace puppet::display::kms
