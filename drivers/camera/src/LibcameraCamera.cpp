@@ -84,6 +84,7 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
           config(std::move(c)),
           owner(o),
           stillTimer(l, [this] { onStillTimeout(); }),
+          retryTimer(l, [this] { retryRefused(); }),
           completedWatch(l, completedWake.fd(), POLLIN, [this](short) { drainCompleted(); }) {}
     ~Impl() { teardown(); }
 
@@ -101,6 +102,7 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
     void drainCompleted();
     void process(libcamera::Request* r);
     void onStillTimeout();
+    void retryRefused();
     void finishStill(Result<Frame> r);
     std::span<const std::uint8_t> bytesOf(libcamera::FrameBuffer* b);
 
@@ -127,6 +129,11 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
     StillHandler pendingStill;
     cv::Mat bgr;
     Timer stillTimer;
+    // Requests the camera refused to queue: tried again every kRetry, so the pool of a few
+    // requests does not shrink until the preview dies.
+    static constexpr Duration kRetry = std::chrono::milliseconds(100);
+    std::vector<libcamera::Request*> refused;
+    Timer retryTimer;
     // Completed requests, from libcamera's thread to the loop without allocating per frame: a
     // ring sized in setup() (a request completes once per queueing and is requeued only after
     // the loop took it) and one eventfd wake-up. Guarded by completedMutex.
@@ -293,6 +300,8 @@ void LibcameraCamera::Impl::stop() {
         camera->stop();  // completes (cancels) every queued request before returning
     }
     stillOnRequest = false;
+    refused.clear();  // start() queues every request afresh
+    retryTimer.stop();
     // What the stopped session completed is stale: start() requeues those requests itself.
     std::lock_guard lock(completedMutex);
     completedCount = 0;
@@ -320,9 +329,34 @@ void LibcameraCamera::Impl::queue(libcamera::Request* r) {
         }
     }
     if (camera->queueRequest(r) < 0) {
-        log::warning(kComponent, "camera " + id + ": a request was refused");
+        if (refused.empty()) {
+            log::warning(kComponent, "camera " + id + ": a request was refused; trying again");
+        }
         if (attached) {
-            stillOnRequest = false;  // the next request carries the still buffer instead
+            // The still buffer comes off again: it rides on the next request that is queued.
+            r->reuse(libcamera::Request::Default);
+            const auto& buffers = allocator->buffers(preview);
+            if (r->cookie() < buffers.size()) {
+                (void)r->addBuffer(preview, buffers[r->cookie()].get());
+            }
+            stillOnRequest = false;
+        }
+        if (std::find(refused.begin(), refused.end(), r) == refused.end()) {
+            refused.push_back(r);
+        }
+        retryTimer.start(kRetry);
+    }
+}
+
+void LibcameraCamera::Impl::retryRefused() {
+    if (!running || !camera) {
+        return;
+    }
+    std::vector<libcamera::Request*> again;
+    again.swap(refused);
+    for (libcamera::Request* r : again) {
+        if (wantPreview || pendingStill) {
+            queue(r);  // refused again: back on the list, the timer rearmed
         }
     }
 }
@@ -411,6 +445,15 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
     if (stillBuffer != nullptr) {
         stillOnRequest = false;  // back, whether or not anyone still waits for it (a timeout)
     }
+    // A buffer the pipeline could not fill (FrameError) or dropped (FrameCancelled) is no
+    // picture: the still waits for the next request, which carries its buffer again.
+    const auto filled = [](const libcamera::FrameBuffer* b) {
+        return b->metadata().status == libcamera::FrameMetadata::FrameSuccess;
+    };
+    if (stillBuffer != nullptr && pendingStill && !filled(stillBuffer)) {
+        owner.report(DeviceEventKind::Dropped, "camera " + id + ": a still frame was damaged", now);
+        stillBuffer = nullptr;
+    }
     if (libcamera::FrameBuffer* b = stillBuffer; b && pendingStill) {
         Frame f;
         f.time = plausibleTimestamp(
@@ -424,7 +467,10 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
             finishStill(tl::unexpected(s.error()));
         }
     }
-    if (libcamera::FrameBuffer* b = r->findBuffer(preview); b && wantPreview) {
+    if (libcamera::FrameBuffer* b = r->findBuffer(preview); b && wantPreview && !filled(b)) {
+        owner.report(DeviceEventKind::Dropped, "camera frame skipped: the pipeline flagged it",
+                     now);
+    } else if (b && wantPreview) {
         if (auto s = decodeFrame(previewFormat, bytesOf(b), previewSize.width, previewSize.height,
                                  previewStride, bgr);
             s) {
