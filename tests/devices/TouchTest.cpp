@@ -304,6 +304,54 @@ protected:
     std::vector<TouchContact> contacts_;
 };
 
+TEST(WaitingTouchscreen, APanelFoundAfterTheStartTakesOverWithItsGestures) {
+    FakeClock clock;
+    EventLoop loop(clock);
+    FakeTouchDevice device(clock);
+    device.unplug();  // not there at boot
+    TouchConfig config;
+    config.calibration.displayWidth = 800;
+    config.calibration.displayHeight = 480;
+    int looks = 0;
+    WaitingTouchscreen screen(
+        loop,
+        [&](std::string& why) -> std::unique_ptr<Touchscreen> {
+            ++looks;
+            if (!device.plugged()) {
+                why = "no touchscreen under /dev/input";
+                return nullptr;
+            }
+            return std::make_unique<EvdevTouchscreen>(loop, device.opener(), config);
+        },
+        500ms);
+    std::vector<Gesture> gestures;
+    std::vector<DeviceEvent> status;
+    screen.setGestureHandler([&](const Gesture& g) { gestures.push_back(g); });
+    screen.setStatusHandler([&](const DeviceEvent& e) { status.push_back(e); });
+    EXPECT_FALSE(screen.connected());
+    EXPECT_EQ(screen.backendName(), "null");
+    ASSERT_TRUE(runFakeTime(loop, clock, 1200ms));
+    EXPECT_EQ(looks, 2);
+    EXPECT_TRUE(status.empty()) << "finding nothing is not news";
+    device.plug();
+    ASSERT_TRUE(runFakeTime(loop, clock, 400ms));
+    EXPECT_EQ(looks, 3);
+    EXPECT_TRUE(screen.connected());
+    EXPECT_EQ(screen.backendName(), "evdev");
+    ASSERT_EQ(status.size(), 1u);
+    EXPECT_EQ(status[0].kind, DeviceEventKind::Reconnected);
+    device.down(0, 400, 240);
+    device.frame();
+    ASSERT_TRUE(runFakeTime(loop, clock, 50ms));
+    device.up(0);
+    device.frame();
+    ASSERT_TRUE(runFakeTime(loop, clock, 500ms));
+    ASSERT_FALSE(gestures.empty()) << "its gestures come through";
+    EXPECT_EQ(gestures.back().kind, GestureKind::Tap);
+    ASSERT_TRUE(runFakeTime(loop, clock, 3s));
+    EXPECT_EQ(looks, 3) << "no more looking once found";
+}
+
 TEST_F(EvdevTouch, FakeDeviceIsDescribedByLibevdev) {
     EXPECT_EQ(screen_->caps().name, "Fake FT5406 touchscreen");
     EXPECT_EQ(screen_->caps().slots, 10);

@@ -175,7 +175,55 @@ Opened<Touchscreen> openTouchscreen(EventLoop& loop, const TouchConfig& config) 
     backends.push_back(B{"null", false, [](EventLoop&, const TouchConfig&) {
                              return std::unique_ptr<Touchscreen>(new NullTouchscreen());
                          }});
-    return openFirst<Touchscreen, TouchConfig>(backends, config.backend, loop, config, "touch");
+    auto opened =
+        openFirst<Touchscreen, TouchConfig>(backends, config.backend, loop, config, "touch");
+#if PUPPET_HAVE_EVDEV
+    if (opened.backend == "null" && !opened.failures.empty() &&
+        (config.backend == "auto" || config.backend == "evdev")) {
+        auto open = [&loop, config](std::string& why) -> std::unique_ptr<Touchscreen> {
+            try {
+                return std::make_unique<EvdevTouchscreen>(loop, makeEvdevOpener(config.evdev),
+                                                          config);
+            } catch (const std::exception& e) {
+                why = e.what();
+                return nullptr;
+            }
+        };
+        opened.device = std::make_unique<WaitingTouchscreen>(loop, std::move(open),
+                                                             config.evdev.reconnectInterval);
+    }
+#endif
+    return opened;
+}
+
+WaitingTouchscreen::WaitingTouchscreen(EventLoop& loop, Opener open, Duration interval)
+    : loop_(loop), open_(std::move(open)), interval_(interval), timer_(loop, [this] { look(); }) {
+    timer_.start(interval_);
+}
+
+std::string_view WaitingTouchscreen::backendName() const {
+    return inner_ ? inner_->backendName() : "null";
+}
+
+void WaitingTouchscreen::look() {
+    ++attempts_;
+    std::string why;
+    std::unique_ptr<Touchscreen> found;
+    try {
+        found = open_(why);
+    } catch (const std::exception& e) {
+        why = e.what();
+    }
+    if (!found) {
+        log::debug(kComponent, "still no touchscreen: " + why);
+        timer_.start(interval_);
+        return;
+    }
+    inner_ = std::move(found);
+    inner_->setGestureHandler([this](const Gesture& g) { emitGesture(g); });
+    inner_->setContactHandler([this](std::span<const TouchContact> c) { emitContacts(c); });
+    inner_->setStatusHandler([this](const DeviceEvent& e) { report(e.kind, e.message, e.time); });
+    report(DeviceEventKind::Reconnected, "a touchscreen was found", loop_.now());
 }
 
 }  // namespace puppet::drivers

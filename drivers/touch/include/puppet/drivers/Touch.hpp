@@ -5,7 +5,10 @@
 // libevdev for the device description; built when PUPPET_HAVE_EVDEV), the fake (a pipe of real
 // input_event records, FakeTouchDevice.hpp) through that same code, and null.
 
+#include <chrono>
+#include <cstdint>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -72,7 +75,32 @@ public:
     bool connected() const override { return false; }
 };
 
+// No touchscreen at start (a panel that enumerates late, a USB one plugged in later): looks for
+// one through `open` every `interval`, quietly, and hands over to it when one opens (Reconnected
+// is reported; gestures, contacts and status pass through).
+class WaitingTouchscreen final : public Touchscreen {
+public:
+    // Returns a touchscreen, or nullptr with `why` set.
+    using Opener = std::function<std::unique_ptr<Touchscreen>(std::string& why)>;
+    WaitingTouchscreen(EventLoop& loop, Opener open, Duration interval = std::chrono::seconds(1));
+
+    std::string_view backendName() const override;
+    bool connected() const override { return inner_ && inner_->connected(); }
+    std::uint64_t attempts() const { return attempts_; }
+
+private:
+    void look();
+
+    EventLoop& loop_;
+    Opener open_;
+    Duration interval_;
+    Timer timer_;
+    std::unique_ptr<Touchscreen> inner_;
+    std::uint64_t attempts_ = 0;
+};
+
 // The configured backend, then evdev (if built), then null; every failure is logged and kept.
+// When none worked but evdev was asked for (or "auto"), the null is a WaitingTouchscreen.
 Opened<Touchscreen> openTouchscreen(EventLoop& loop, const TouchConfig& config);
 
 }  // namespace puppet::drivers
