@@ -241,10 +241,11 @@ Kiosk::Impl::~Impl() {
     analyzer.reset();
     actors.clear();
     stage.reset();
-    if (renderer && dev.display) {
-        (void)dev.display->beginFrame();  // the renderer's GL objects go with its context
-        renderer.reset();
+    if (renderer && dev.display && !dev.display->beginFrame()) {
+        // The context cannot be made current: its objects go with it, without a GL call.
+        renderer->abandon();
     }
+    renderer.reset();
 }
 
 std::int64_t Kiosk::Impl::ms() const {

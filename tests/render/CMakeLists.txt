@@ -20,7 +20,7 @@ if(TARGET puppet_render AND TARGET puppet_display_headless)
     puppet::opencv puppet::testsupport GTest::gtest)
   puppet_test(render_tests LABEL render
     SOURCES RendererTest.cpp
-    DEPS puppet_render_testsupport puppet::testalloc)
+    DEPS puppet_render_testsupport puppet::testalloc PkgConfig::GLESV2)
 endif()
 
 if(TARGET puppet_export)

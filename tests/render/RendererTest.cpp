@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include <GLES3/gl3.h>
 #include <glm/gtc/matrix_transform.hpp>
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -489,6 +490,36 @@ TEST(Renderer, NonSrgbTargetEncodesInTheShader) {
                  glm::ivec4(render::linearToSrgb8(0.2f), render::linearToSrgb8(0.4f),
                             render::linearToSrgb8(0.6f), 255),
                  1);
+}
+
+// GL texture names alive in the current context (the first 256).
+std::size_t liveTextures() {
+    std::size_t n = 0;
+    for (GLuint name = 1; name < 256; ++name) {
+        n += glIsTexture(name) == GL_TRUE ? 1u : 0u;
+    }
+    return n;
+}
+
+TEST(Renderer, AnAbandonedRendererLetsGoOfItsObjectsWithoutAGlCall) {
+    // The kiosk abandons its renderer when the display can no longer make its context current:
+    // glDelete* then would go to no context (or another one).
+    PUPPET_REQUIRE_CANVAS(canvas, opts());
+    auto a = solidTexture(8, 8, 200, 100, 50);
+    auto b = solidTexture(8, 8, 50, 100, 200);
+    DrawList list = pageList();
+    addQuad(list, list.addTexture(a.ref), 0, 16, 8, 48, 40);
+    addQuad(list, list.addTexture(b.ref), 0, 60, 8, 90, 40);
+    ASSERT_TRUE(canvas.draw(list));
+    const std::size_t drawn = liveTextures();
+    canvas.renderer().evict(a.ref.key);
+    ASSERT_EQ(liveTextures(), drawn - 1) << "evict deletes the GPU texture (the count sees it)";
+    canvas.renderer().abandon();
+    EXPECT_FALSE(canvas.renderer().cached(b.ref.key));
+    EXPECT_EQ(liveTextures(), drawn - 1) << "b's texture was let go of, not deleted";
+    const auto refused = canvas.draw(list);
+    ASSERT_FALSE(refused);
+    EXPECT_NE(refused.error().message.find("abandoned"), std::string::npos);
 }
 
 TEST(Renderer, DrawAllocatesNothingOnceWarm) {

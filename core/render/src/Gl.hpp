@@ -40,6 +40,8 @@ public:
             name_ = 0;
         }
     }
+    // Lets go of the name without a GL call (its context is gone or not current).
+    void forget() { name_ = 0; }
 
 private:
     GLuint name_ = 0;

@@ -66,6 +66,7 @@ struct Renderer::Impl {
     Capabilities caps;
     FrameStats stats;
     bool warnedNoStencil = false;  // the missing-stencil warning is logged once a renderer
+    bool abandoned = false;        // abandon(): no GL objects, no GL calls
     bool gammaSpace = false;       // no sRGB textures: everything stays encoded (approximate)
     std::array<ProgramState, gl::kProgramKinds> programs;
     gl::Buffer vbo, ibo;
@@ -273,6 +274,22 @@ void Renderer::Impl::use(gl::ProgramKind kind, const scene::DrawList& list, std:
 Renderer::Renderer(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 Renderer::~Renderer() = default;
 
+void Renderer::abandon() {
+    Impl& m = *impl_;
+    m.abandoned = true;
+    for (auto& [key, t] : m.textures) {
+        t.texture.forget();
+    }
+    m.textures.clear();
+    m.resident = 0;
+    for (auto& p : m.programs) {
+        p.linked.program.forget();
+    }
+    m.vbo.forget();
+    m.ibo.forget();
+    m.vboCapacity = m.iboCapacity = 0;
+}
+
 Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& options) {
     auto impl = std::make_unique<Impl>();
     impl->options = options;
@@ -331,6 +348,9 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
 }
 
 Status Renderer::draw(const scene::DrawList& list, const RenderTarget& target, Shading shading) {
+    if (impl_->abandoned) {
+        return fail(Errc::DeviceError, "renderer: its OpenGL ES context was abandoned");
+    }
     if (target.width <= 0 || target.height <= 0) {
         return fail(Errc::InvalidArgument, "renderer: empty target " +
                                                std::to_string(target.width) + "x" +

@@ -92,6 +92,10 @@ public:
     // into the same GPU texture when the size is unchanged (no allocation), else a new one.
     void refresh(std::uint64_t key);
     void evictAll();
+    // The context cannot be made current any more (a display that failed): every GL object is
+    // let go without a GL call (they go with their context) and the renderer holds nothing;
+    // destroying it then makes no GL call either. Draw after this is refused.
+    void abandon();
 
     const FrameStats& stats() const;
     const Capabilities& capabilities() const;
