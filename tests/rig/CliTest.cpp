@@ -10,8 +10,11 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 #include <puppet/annotation/Document.hpp>
+#include <puppet/base/BinaryIO.hpp>
 
 #include "SyntheticFigure.hpp"
 
@@ -69,6 +72,27 @@ TEST_F(RigCli, RigWritesTheFileAndPrintsItsSummary) {
                           "left_part10.png", "background.png"}) {
         EXPECT_TRUE(fs::exists(dir / "show" / f)) << f;
     }
+}
+
+TEST_F(RigCli, AnnotateRefusingAPhotoSaysTheFolderStillHoldsTheEarlierResult) {
+    // A blank page annotated into the folder of an earlier drawing: nothing is written, the
+    // earlier annotation stays, and the message says it is not this photo's.
+    const fs::path doc = dir / "ann" / std::string(annotation::kDocumentFile);
+    const auto earlier = bin::readFile(doc, 1 << 20);
+    ASSERT_TRUE(earlier && !earlier->empty());
+    const fs::path blank = dir / "blank.png";
+    ASSERT_TRUE(cv::imwrite(blank.string(), cv::Mat3b(480, 640, cv::Vec3b(255, 255, 255))));
+    std::string out;
+    EXPECT_EQ(run("annotate " + blank.string() + " -o " + (dir / "ann").string(), &out), 3) << out;
+    EXPECT_NE(out.find("no figure"), std::string::npos) << out;
+    EXPECT_NE(out.find("still holds an earlier annotation, not this photo's"), std::string::npos)
+        << out;
+    const auto now = bin::readFile(doc, 1 << 20);
+    ASSERT_TRUE(now);
+    EXPECT_EQ(*now, *earlier);
+    // Into a new folder, a refusal says only why.
+    EXPECT_EQ(run("annotate " + blank.string() + " -o " + (dir / "new").string(), &out), 3);
+    EXPECT_EQ(out.find("earlier"), std::string::npos) << out;
 }
 
 TEST_F(RigCli, BadInputFailsWithAReason) {

@@ -98,6 +98,16 @@ int runAnnotate(int argc, char** argv) {
         const bool noFigure = u.error().code == Errc::NoFigure || u.error().code == Errc::BadImage;
         std::fprintf(stderr, "puppet annotate: %s: %s\n", noFigure ? "no figure" : "error",
                      u.error().message.c_str());
+        // Nothing is written; an earlier result there is left alone, but must not pass for
+        // this photo's (a `puppet rig` of the folder would rig the earlier drawing).
+        std::error_code ec;
+        if (std::filesystem::exists(std::filesystem::path(outDir) / annotation::kDocumentFile,
+                                    ec)) {
+            std::fprintf(stderr,
+                         "puppet annotate: nothing was written: %s still holds an earlier "
+                         "annotation, not this photo's\n",
+                         outDir.c_str());
+        }
         if (json) {
             const double total =
                 std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
