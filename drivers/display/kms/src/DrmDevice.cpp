@@ -275,8 +275,13 @@ Result<std::unique_ptr<DrmDevice>> DrmDevice::open(const DisplayConfig& config) 
 DrmDevice::~DrmDevice() {
     const int fd = fd_.get();
     if (fd >= 0 && savedCrtc_) {
-        drmModeSetCrtc(fd, savedCrtc_->crtc_id, savedCrtc_->buffer_id, savedCrtc_->x, savedCrtc_->y,
-                       &connectorId_, 1, &savedCrtc_->mode);
+        if (savedCrtc_->mode_valid != 0 && savedCrtc_->buffer_id != 0) {
+            drmModeSetCrtc(fd, savedCrtc_->crtc_id, savedCrtc_->buffer_id, savedCrtc_->x,
+                           savedCrtc_->y, &connectorId_, 1, &savedCrtc_->mode);
+        } else {
+            // It was off (no console on it): off again, not showing our last frame.
+            drmModeSetCrtc(fd, savedCrtc_->crtc_id, 0, 0, 0, nullptr, 0, nullptr);
+        }
     }
     if (fd >= 0 && modeBlob_ != 0) {
         drmModeDestroyPropertyBlob(fd, modeBlob_);
