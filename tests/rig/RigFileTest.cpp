@@ -150,11 +150,11 @@ TEST(RigFile, SavesAndLoadsFilesAndNamesMissingOnes) {
 }
 
 TEST(RigFile, AMeshLargerThanTheReaderTakesIsNotWritten) {
-    // The reader takes 2^17 vertices a mesh (the triangulator stops at 50000); a writer that
+    // The reader takes 50000 vertices a mesh (where the triangulator stops); a writer that
     // wrote more would leave a file that no kiosk loads.
     Rig big = synthetic();
     auto& rest = big.views[1].variants[0].mesh.rest;
-    rest.resize(std::size_t{1} << 17, rest.back());
+    rest.resize(50000, rest.back());
     big.views[1].variants[0].mesh.uv.resize(rest.size());
     EXPECT_TRUE(encode(big));
     rest.push_back(rest.back());
@@ -162,7 +162,7 @@ TEST(RigFile, AMeshLargerThanTheReaderTakesIsNotWritten) {
     const auto refused = encode(big);
     ASSERT_FALSE(refused);
     EXPECT_EQ(refused.error().code, Errc::TooLarge);
-    EXPECT_NE(refused.error().message.find("131073 vertices"), std::string::npos)
+    EXPECT_NE(refused.error().message.find("50001 vertices"), std::string::npos)
         << refused.error().message;
 }
 
@@ -254,6 +254,79 @@ TEST(RigFile, DamagedPayloadsWithValidChecksumsNeverCrashTheLoader) {
     r = decode(bin::seal(kRigMagic, kRigFileVersion, p));
     ASSERT_FALSE(r);
     EXPECT_NE(r.error().message.find("Mpx"), std::string::npos) << r.error().message;
+}
+
+TEST(RigFile, GeometryFarOffOrNotPlanarIsNeitherWrittenNorRead) {
+    // Each of these loaded before (finite numbers all) and then hung the loader for minutes or
+    // drew non-finite vertices every frame; the writer refuses what the reader would.
+    const auto refusedWith = [](const Rig& rig, const std::string& why) {
+        const auto r = encode(rig);
+        ASSERT_FALSE(r) << why;
+        EXPECT_NE(r.error().message.find(why), std::string::npos) << r.error().message;
+    };
+    ASSERT_TRUE(encode(synthetic()));
+    {
+        Rig r = synthetic();
+        r.views[0].joints[static_cast<std::size_t>(Joint::LeftHand)] = {1e200, 1e200};
+        refusedWith(r, "joint left_hand is far off the drawing");
+    }
+    {
+        Rig r = synthetic();
+        r.heightPx = 1e-300;
+        refusedWith(r, "height");
+    }
+    {
+        Rig r = synthetic();
+        ASSERT_FALSE(r.views[1].parts.empty());
+        r.views[1].parts[0].keyLeft[0][0] = 1e300;
+        refusedWith(r, "keyview is not an affine transform near its drawing");
+    }
+    {
+        Rig r = synthetic();
+        r.views[0].variants[0].mesh.triSeg[0] = 12345;
+        refusedWith(r, "names segment 12345");
+    }
+    {
+        Rig r = synthetic();
+        ASSERT_GE(r.segments.size(), 2u);
+        r.segments[1].id = r.segments[0].id;
+        refusedWith(r, "same id");
+    }
+    {
+        // Triangles joining arbitrary vertices of the mesh: every one has an area, but the mesh
+        // is no planar region (factorizing 4000 such vertices took 66 s).
+        Rig r = synthetic();
+        Mesh& m = r.views[0].variants[0].mesh;
+        std::mt19937 rng(3);
+        std::uniform_int_distribution<std::uint32_t> pick(
+            0, static_cast<std::uint32_t>(m.rest.size() - 1));
+        for (auto& t : m.triangles) {
+            t = {pick(rng), pick(rng), pick(rng)};
+        }
+        refusedWith(r, "not planar");
+    }
+    {
+        // One triangle turned over: a fold.
+        Rig r = synthetic();
+        auto& t = r.views[0].variants[0].mesh.triangles[5];
+        std::swap(t[1], t[2]);
+        refusedWith(r, "do not all turn the same way");
+    }
+    // The reader runs the same checks: a height of 1e-300 px patched into a sound file (the
+    // checksum made anew) is refused, not loaded.
+    auto payload = std::vector<std::uint8_t>(syntheticFile().begin() + bin::kHeaderSize,
+                                             syntheticFile().end());
+    const std::size_t heightAt =
+        8 + synthetic().name.size() + 8 + 8 * synthetic().segments.size() + 4 + 4 + 16;
+    double height = 0;
+    std::memcpy(&height, payload.data() + heightAt, sizeof height);
+    ASSERT_EQ(height, synthetic().heightPx) << "the offset is the height's";
+    const double tiny = 1e-300;
+    std::memcpy(payload.data() + heightAt, &tiny, sizeof tiny);
+    const auto loaded = decode(bin::seal(kRigMagic, kRigFileVersion, payload));
+    ASSERT_FALSE(loaded);
+    EXPECT_EQ(loaded.error().code, Errc::Corrupt);
+    EXPECT_NE(loaded.error().message.find("height"), std::string::npos) << loaded.error().message;
 }
 
 }  // namespace

@@ -29,9 +29,12 @@ constexpr int kMaxTextureSide = 16384;
 constexpr std::uint64_t kMaxTexturePixels = std::uint64_t{64} << 20;
 constexpr std::uint64_t kMaxPngBytes = 256u << 20;
 constexpr std::uint64_t kMaxVariants = 4;
-// Per mesh. The triangulator stops at 50000 vertices (triangulate::Options::maxVertices); a mesh
-// at this limit still factorizes in tens of MiB, where 2^20 vertices asked for gigabytes.
-constexpr std::uint64_t kMaxVertices = 1u << 17;
+// Per mesh: the triangulator stops at 50000 vertices (triangulate::Options::maxVertices). Its
+// ARAP step-1 map is dense (2 x vertices x 2 x handles doubles), so all meshes of a file
+// together hold at most kMaxFileVertices (a real rig has a few thousand): a 131072-vertex grid
+// took 50 s and 856 MB to load, and eight of them were allowed.
+constexpr std::uint64_t kMaxVertices = 50000;
+constexpr std::uint64_t kMaxFileVertices = 200000;
 constexpr std::uint64_t kMaxParts = 1024;
 constexpr std::uint64_t kMaxName = 4096;
 constexpr std::uint64_t kMaxSegments = 256;
@@ -50,6 +53,140 @@ tl::unexpected<Error> bad(const std::string& what) {
 
 bool finite(glm::dvec2 v) {
     return std::isfinite(v.x) && std::isfinite(v.y);
+}
+
+// The spec's keyviews are 2D affine transforms: at most 64 times the scale and 4 drawing sizes
+// of shift (annotation::validate allows no more).
+bool keyviewOk(const glm::dmat3& t, double maxShift) {
+    for (int c = 0; c < 2; ++c) {
+        for (int r = 0; r < 2; ++r) {
+            if (std::abs(t[c][r]) > 64.0) {
+                return false;
+            }
+        }
+    }
+    return std::abs(t[2][0]) <= maxShift && std::abs(t[2][1]) <= maxShift &&
+           std::abs(t[0][2]) <= 1e-9 && std::abs(t[1][2]) <= 1e-9 &&
+           std::abs(t[2][2] - 1.0) <= 1e-9;
+}
+
+// A triangulated planar region: triangles all turning the same way, each directed edge used
+// once (two triangles at most share an edge, from opposite sides), and no more area than the
+// mesh's bounding box holds. Triangles joining arbitrary vertices fail this; factorizing them
+// grew as the cube of the vertex count (4000 vertices: 66 s) before the overlap was noticed.
+std::string planarProblem(const Mesh& m) {
+    double total = 0;
+    int sign = 0;
+    glm::dvec2 lo = m.rest[0], hi = m.rest[0];
+    for (const auto& v : m.rest) {
+        lo = glm::min(lo, v);
+        hi = glm::max(hi, v);
+    }
+    std::vector<std::uint64_t> edges;
+    edges.reserve(3 * m.triangles.size());
+    for (const auto& t : m.triangles) {
+        const glm::dvec2 a = m.rest[t[0]], b = m.rest[t[1]], c = m.rest[t[2]];
+        const double area2 = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
+        const int s = area2 > 0 ? 1 : area2 < 0 ? -1 : 0;
+        if (s == 0 || (sign != 0 && s != sign)) {
+            return "its triangles do not all turn the same way";
+        }
+        sign = s;
+        total += std::abs(area2) / 2;
+        for (std::size_t k = 0; k < 3; ++k) {
+            edges.push_back(std::uint64_t{t[k]} << 32 | t[(k + 1) % 3]);
+        }
+    }
+    std::sort(edges.begin(), edges.end());
+    if (std::adjacent_find(edges.begin(), edges.end()) != edges.end()) {
+        return "its triangles overlap (an edge is used twice the same way)";
+    }
+    const double box = (hi.x - lo.x) * (hi.y - lo.y);
+    if (total > box * (1 + 1e-9) + 1e-9) {
+        return "its triangles overlap (more area than its bounding box)";
+    }
+    return {};
+}
+
+// What a rig's geometry must keep to beyond finite numbers, checked by the writer and the
+// reader alike (a saved character must load again): positions near the drawing (within 4
+// drawing sizes, as annotations), a figure at least a pixel tall, keyviews an annotation could
+// give, segment references that exist, planar meshes, and a vertex budget. A file within these
+// can still be damaged, but loads in bounded time and memory and draws no non-finite vertex
+// (a height of 1e-300 px or a joint at 1e200 did).
+Status checkGeometry(const Rig& rig) {
+    const double extent = 4.0 * std::max(rig.imageSize.width, rig.imageSize.height);
+    const auto near = [extent](glm::dvec2 v) {
+        return std::abs(v.x) <= extent && std::abs(v.y) <= extent;
+    };
+    std::vector<std::int32_t> ids;
+    for (const auto& s : rig.segments) {
+        ids.push_back(s.id);
+    }
+    std::sort(ids.begin(), ids.end());
+    if (std::adjacent_find(ids.begin(), ids.end()) != ids.end() ||
+        std::binary_search(ids.begin(), ids.end(), -1)) {
+        return bad("two segments have the same id (or one is -1)");
+    }
+    const auto known = [&ids](std::int32_t id) {
+        return id == -1 || std::binary_search(ids.begin(), ids.end(), id);
+    };
+    if (!near(rig.rootPx) || !(rig.heightPx >= 1) || !(rig.heightPx <= extent) ||
+        !(rig.legLengthPx >= 0) || !(rig.legLengthPx <= extent)) {
+        return bad("the rig's root, height or leg length is far from its drawing's");
+    }
+    std::uint64_t vertices = 0;
+    for (std::size_t vi = 0; vi < (rig.viewsShared ? 1u : 2u); ++vi) {
+        const View& v = rig.views[vi];
+        if (!near(v.rootPx)) {
+            return bad("a view's root is far off the drawing");
+        }
+        for (std::size_t j = 0; j < kJointCount; ++j) {
+            if (!near(v.joints[j])) {
+                return bad("joint " + std::string(kJointNames[j]) + " is far off the drawing");
+            }
+        }
+        for (const auto& var : v.variants) {
+            const Mesh& m = var.mesh;
+            vertices += m.rest.size();
+            if (vertices > kMaxFileVertices) {
+                return fail(Errc::TooLarge, "rig file: the meshes have more than " +
+                                                std::to_string(kMaxFileVertices) +
+                                                " vertices together");
+            }
+            for (const auto& p : m.rest) {
+                if (!near(p)) {
+                    return bad("a mesh vertex is far off the drawing");
+                }
+            }
+            for (const std::int16_t s : m.triSeg) {
+                if (!known(s)) {
+                    return bad("a triangle names segment " + std::to_string(s) +
+                               ", which the rig does not have");
+                }
+            }
+            if (m.rest.empty() || m.triangles.empty()) {
+                continue;  // the reader refuses this with its own message
+            }
+            if (const std::string p = planarProblem(m); !p.empty()) {
+                return bad("a mesh is not planar: " + p);
+            }
+        }
+        for (std::size_t i = 0; i < v.parts.size(); ++i) {
+            const PartLayer& p = v.parts[i];
+            const std::string name = "part layer " + std::to_string(i);
+            if (!near(p.anchor)) {
+                return bad(name + "'s anchor is far off the drawing");
+            }
+            if (!known(p.enclosingSegment) || !known(p.attachSegment)) {
+                return bad(name + " names a segment the rig does not have");
+            }
+            if (!keyviewOk(p.keyLeft, extent) || !keyviewOk(p.keyRight, extent)) {
+                return bad(name + "'s keyview is not an affine transform near its drawing");
+            }
+        }
+    }
+    return {};
 }
 
 void putMat3(bin::Writer& w, const glm::dmat3& m) {
@@ -388,6 +525,9 @@ Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
             }
         }
     }
+    if (auto st = checkGeometry(rig); !st) {
+        return tl::unexpected(st.error());
+    }
     bin::Writer w;
     w.putString(rig.name);
     w.put<std::uint64_t>(rig.segments.size());
@@ -530,6 +670,7 @@ Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions&
     if (!r.atEnd()) {
         return bad(std::to_string(r.remaining()) + " unexpected bytes after the last view");
     }
+    RIG_TRY(checkGeometry(rig));
     if (options.factorize) {
         if (auto s = factorize(rig); !s) {
             return fail(Errc::Corrupt, "rig file: a mesh cannot be deformed: " + s.error().message);

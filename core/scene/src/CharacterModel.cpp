@@ -168,17 +168,33 @@ Result<VariantOrder> makeOrder(const rig::Rig& rig, const rig::View& view, const
         }
         o.segmentTriangles[pos].push_back(t);
     }
+    // Each distinct triangle segment's chain of ancestors, itself first (at most 257 chains of
+    // 257 ids): an enclosure then takes whole segments' triangles, not a walk up the hierarchy
+    // per triangle and enclosure (a crafted rig of 1024 enclosures took an hour that way).
+    std::vector<std::vector<int>> chains(o.segmentIds.size());
+    for (std::size_t i = 0; i < o.segmentIds.size(); ++i) {
+        int id = o.segmentIds[i];
+        for (std::size_t guard = 0; guard <= rig.segments.size() && id >= 0; ++guard) {
+            chains[i].push_back(id);
+            const auto it = std::find_if(rig.segments.begin(), rig.segments.end(),
+                                         [id](const rig::SegmentInfo& sg) { return sg.id == id; });
+            id = it == rig.segments.end() ? -1 : it->parent;
+        }
+    }
     for (const rig::PartLayer& p : view.parts) {
         if (p.enclosed && p.maskedAncestor < 0 && p.enclosingSegment >= 0 &&
             !std::binary_search(o.enclosureIds.begin(), o.enclosureIds.end(), p.enclosingSegment)) {
             const auto it =
                 std::lower_bound(o.enclosureIds.begin(), o.enclosureIds.end(), p.enclosingSegment);
             std::vector<std::uint32_t> tris;
-            for (std::uint32_t t = 0; t < nF; ++t) {
-                if (rig.segmentWithin(m.triSeg[t], p.enclosingSegment)) {
-                    tris.push_back(t);
+            for (std::size_t i = 0; i < chains.size(); ++i) {
+                if (std::find(chains[i].begin(), chains[i].end(), p.enclosingSegment) !=
+                    chains[i].end()) {
+                    tris.insert(tris.end(), o.segmentTriangles[i].begin(),
+                                o.segmentTriangles[i].end());
                 }
             }
+            std::sort(tris.begin(), tris.end());  // in mesh order, as one pass over it gave
             o.enclosureTriangles.insert(
                 o.enclosureTriangles.begin() + (it - o.enclosureIds.begin()), std::move(tris));
             o.enclosureIds.insert(it, p.enclosingSegment);
