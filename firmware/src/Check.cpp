@@ -160,6 +160,9 @@ void Kiosk::Impl::enterCheck(const std::string& why) {
     check.dragJoint = -1;
     check.selectedPart = -1;
     check.showWhenRebuilt = false;
+    // A rebuild of an earlier visit (or character) still in flight is not this one's.
+    ++check.rebuildSerial;
+    check.rebuilding = false;
     check.undo.clear();  // undo takes back this visit's corrections, never another child's
     refreshCheckCache();
     layoutCheck();
@@ -199,6 +202,7 @@ bool Kiosk::Impl::applyEdit(annotation::Annotation edited, const std::string& wh
 void Kiosk::Impl::rebuild() {
     const std::uint64_t serial = ++check.rebuildSerial;
     check.rebuilding = true;
+    check.rebuildSince = now();
     annotation::Annotation copy = *current->annotation;
     const std::string nm = current->name;
     worker->submitUrgent(
@@ -229,6 +233,7 @@ void Kiosk::Impl::onRebuilt(std::uint64_t serial, Result<std::shared_ptr<Charact
     check.rebuilding = false;
     if (!r) {
         check.flashUntil = now() + milliseconds(900);
+        check.showWhenRebuilt = false;  // play waits for a rig that is not coming
         note("the corrected rig could not be built: " + r.error().message);
         return;
     }
@@ -260,6 +265,7 @@ void Kiosk::Impl::checkButton(Button b) {
     } else if (b == Button::Next) {
         check.tool = static_cast<Tool>((static_cast<int>(check.tool) + 1) % 4);
         check.selectedPart = -1;
+        check.dragJoint = -1;  // a drag of the joints tool ends with it
     } else if (b == Button::Turn && !check.undo.empty()) {
         annotation::Annotation prev = std::move(check.undo.back());
         check.undo.pop_back();
@@ -354,7 +360,9 @@ void Kiosk::Impl::checkGesture(const drivers::Gesture& g) {
     const double grab = 30.0 * u / check.scale;  // drawing px
     switch (check.tool) {
         case Tool::Joints:
-            if (g.kind == K::DragStart || g.kind == K::LongPress) {
+            // Grabbed when the finger starts moving: a long press lifted without moving sends
+            // no end, and left a joint held (and the check screen waiting) for good.
+            if (g.kind == K::DragStart) {
                 double best = grab;
                 check.dragJoint = -1;
                 for (int j = 0; j < kJointCount; ++j) {
@@ -554,6 +562,9 @@ void Kiosk::Impl::checkGesture(const drivers::Gesture& g) {
                 }
             }
             break;
+    }
+    if (g.kind == K::DragEnd || g.kind == K::Cancel) {
+        check.dragJoint = -1;  // whatever tool the drag ended under
     }
 }
 

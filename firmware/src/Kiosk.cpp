@@ -731,7 +731,7 @@ void Kiosk::Impl::enter(State s, const std::string& detail) {
     if (s == State::Show) {
         // Logged when its first animated frame is on the screen (frame()).
         pendingShowEvent = true;
-        showDetail = detail;
+        pendingShowDetail = detail;
     } else {
         events.add(ms(), name(s), detail);
     }
@@ -795,7 +795,18 @@ void Kiosk::Impl::tick() {
             }
             break;
         case State::Check:
-            if (!check.rebuilding && check.dragJoint < 0 &&
+            // A rebuild that never answers must not hold the check screen: it is dropped (the
+            // rig before that correction stays) after the understanding's own limit.
+            if (check.rebuilding &&
+                since(check.rebuildSince) >= milliseconds(k.understandTimeoutMs)) {
+                ++check.rebuildSerial;
+                check.rebuilding = false;
+                check.showWhenRebuilt = false;
+                note("the corrected rig took longer than " + std::to_string(k.understandTimeoutMs) +
+                     " ms; the one before it stays");
+            }
+            // Every touch and press counts as input (a drag's moves too): no drag holds it open.
+            if (!check.rebuilding &&
                 since(std::max(lastInput, stateSince)) >= milliseconds(k.checkTimeoutMs)) {
                 startShow();
             }
@@ -838,6 +849,9 @@ void Kiosk::Impl::capture(const std::string& why) {
     }
     ++captureSerial;
     captureAt = now();
+    firstShowOfCapture = true;
+    ++check.rebuildSerial;  // a rebuild still in flight must not land on the next child
+    check.rebuilding = false;
     enter(State::Capture, why + "; session " + std::to_string(captureSerial) + "; rss_kb " +
                               std::to_string(memoryUse().rssKb));
     if (havePreview) {
@@ -1153,6 +1167,9 @@ void Kiosk::Impl::saveCurrent() {
         if (id) {
             c->galleryId = *id;
             c->corrected = false;
+            // The last save worked: an earlier failure (a disk since freed) is no longer shown.
+            saveError.clear();
+            saveFailedFull = false;
             note(std::string(existing ? "correction saved to the gallery entry "
                                       : "saved to the gallery as entry ") +
                  std::to_string(*id) + " (" + std::to_string(total) + " entries)");
@@ -1188,6 +1205,20 @@ void Kiosk::Impl::saveCurrent() {
                 report(tl::unexpected(Error{Errc::Internal, "saving threw: " + what}), 0);
             });
         });
+}
+
+void Kiosk::Impl::keepCurrent() {
+    if (!current) {
+        return;
+    }
+    ++check.rebuildSerial;  // a rebuild still in flight is for a character that has gone
+    check.rebuilding = false;
+    if (current->galleryId == 0 || current->corrected) {
+        showSaved = false;  // this character's own save, not the last show's
+        saveCurrent();
+    }
+    keepForAttract(std::move(current));
+    current.reset();
 }
 
 void Kiosk::Impl::keepForAttract(std::shared_ptr<CharacterAsset> c) {
@@ -1248,6 +1279,9 @@ void Kiosk::Impl::onButton(const drivers::ButtonEvent& e) {
     if (e.action == drivers::ButtonAction::LongPress) {
         if (b == Button::Play && state == State::Show) {
             enterCheck("helper: long press on play");
+        } else if (b == Button::Play && state == State::Staff && staff.focus == 1) {
+            (void)staffClearHeld();  // play held on the armed clear tile
+            renderStaffText();
         }
         return;
     }
@@ -1565,12 +1599,17 @@ void Kiosk::Impl::frame() {
     if (pendingShowEvent && state == State::Show && shown && !fellBack) {
         pendingShowEvent = false;
         // The first animated frame is on the screen now.
+        // From the capture only for its own first show: a show after the check screen would
+        // count the helper's corrections as latency.
         const double sinceCapture =
             std::chrono::duration<double, std::milli>(now() - captureAt).count();
         events.add(ms(), name(State::Show),
-                   showDetail + "; capture to first frame " +
-                       std::to_string(std::lround(sinceCapture)) + " ms; frame " +
-                       std::to_string(frameNo));
+                   pendingShowDetail +
+                       (firstShowOfCapture ? "; capture to first frame " +
+                                                 std::to_string(std::lround(sinceCapture)) + " ms"
+                                           : std::string("; first frame after the check")) +
+                       "; frame " + std::to_string(frameNo));
+        firstShowOfCapture = false;
         saveCurrent();  // after the first frame: the child sees the character first
     }
     if (recorder && opt.every > 0 && frameNo % static_cast<std::uint64_t>(opt.every) == 0 &&

@@ -77,7 +77,9 @@ struct CheckState {
     std::uint64_t edits = 0;                  // corrections made
     std::uint64_t rebuildSerial = 0;          // the latest rebuild asked for
     bool rebuilding = false;
-    Instant flashUntil{};                // a refused correction flashes a cross
+    Instant
+        rebuildSince{};    // a rebuild that takes longer than the understanding's limit is dropped
+    Instant flashUntil{};  // a refused correction flashes a cross
     bool showWhenRebuilt = false;        // play was pressed while a correction was being built
     std::vector<cv::Rect> partBoxes;     // per annotation part, drawing px (empty mask: empty)
     std::vector<cv::Rect> segmentBoxes;  // per annotation segment
@@ -88,7 +90,8 @@ struct CheckState {
 
 struct StaffState {
     int focus = 0;
-    bool confirmClear = false;
+    bool confirmClear = false;  // the clear tile was tapped: a hold on it within kClearArm clears
+    Instant clearArmedAt{};
     bool framing = false;  // camera framing view
     bool logs = false;     // log and version view
     bool calibrating = false;
@@ -138,6 +141,9 @@ struct Kiosk::Impl {
     void setAttractStage();
     void buildStage(std::vector<CharacterAsset*> cast, bool show);
     void retire(std::shared_ptr<CharacterAsset> c);
+    // The child's character is left without a show (for the staff screen): saved if it is new
+    // or corrected, then kept for the attract loop.
+    void keepCurrent();
     void clearStage();
 
     // --- input (Kiosk.cpp)
@@ -185,6 +191,8 @@ struct Kiosk::Impl {
     void staffGesture(const drivers::Gesture& g);
     void staffButton(Button b);
     void staffActivate(int tile);
+    bool staffClearHeld();  // the armed clear tile held (or play held on it): clears
+    static constexpr Duration kClearArm = std::chrono::seconds(5);
     std::array<Rect, 6> staffTiles() const;
     void renderStaffText();
     void clearGallery();
@@ -221,7 +229,9 @@ struct Kiosk::Impl {
     int exitCode = kExitClean;
     std::uint64_t frameNo = 0;
     bool pendingShowEvent = false;
-    std::string showDetail;
+    std::string showDetail;         // how the drawing was understood, for every show of it
+    std::string pendingShowDetail;  // the show's event, written with its first frame
+    bool firstShowOfCapture = false;
     MemoryUse lastMemory;
 
     // Camera and preview.

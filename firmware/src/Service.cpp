@@ -96,7 +96,9 @@ void Service::notify(std::string_view message) {
     if (send()) {
         return;
     }
-    int e = errno;
+    // No socket (an earlier reconnect failed): errno is whatever the last system call left,
+    // so it is not asked; the socket is looked for again.
+    int e = socket_ ? errno : ENOTCONN;
     if (e != EAGAIN) {  // (EWOULDBLOCK is EAGAIN on Linux): a full queue, not a lost socket
         // The manager's socket went away and came back (systemd re-executed itself): connect
         // again, once, as sd_notify would.

@@ -123,11 +123,12 @@ void Kiosk::Impl::renderStaffText() {
     lines.push_back("Paper Puppet " + std::string(PUPPET_FIRMWARE_VERSION) + "  board " +
                     opt.board.name);
     lines.push_back("display " + std::string(dev.display->name()) + " " + std::to_string(w) + "x" +
-                    std::to_string(h) + "  camera " + dev.cameraBackend + " (" +
-                    (cameraConnected ? "connected" : "NOT CONNECTED") + ")");
-    lines.push_back("buttons " + dev.buttonsBackend + "  touch " + dev.touchBackend + "  gallery " +
-                    dev.galleryBackend + " " +
-                    std::to_string(dev.gallery ? dev.gallery->size() : 0) + " entries at " +
+                    std::to_string(h) + "  camera " + std::string(dev.camera->backendName()) +
+                    " (" + (cameraConnected ? "connected" : "NOT CONNECTED") + ")");
+    // The camera and touchscreen as they are now: one found after the start names itself.
+    lines.push_back("buttons " + dev.buttonsBackend + "  touch " +
+                    std::string(dev.touch->backendName()) + "  gallery " + dev.galleryBackend +
+                    " " + std::to_string(dev.gallery ? dev.gallery->size() : 0) + " entries at " +
                     opt.board.storage.gallery);
     lines.push_back("clip set " + clipSet + " (" + std::to_string(showClips.size()) +
                     " clips)  frames " + std::to_string(frameNo) + "  rss " +
@@ -158,6 +159,9 @@ void Kiosk::Impl::renderStaffText() {
 }
 
 void Kiosk::Impl::enterStaff(const std::string& how) {
+    // Left from a show or the check screen, the child's character (and a helper's corrections)
+    // is saved now: the staff screen goes back to the attract loop, never to that show.
+    keepCurrent();
     OwnedTexture keep = std::move(staff.text);
     staff = StaffState{};
     staff.text = std::move(keep);
@@ -210,13 +214,9 @@ void Kiosk::Impl::staffActivate(int tile) {
                  " clips)");
             break;
         }
-        case 1:  // clear the gallery: tap twice
-            if (staff.confirmClear) {
-                staff.confirmClear = false;
-                clearGallery();
-            } else {
-                staff.confirmClear = true;
-            }
+        case 1:  // clear the gallery: a tap arms it (the tile turns red), a hold clears
+            staff.confirmClear = true;
+            staff.clearArmedAt = now();
             return;
         case 2:
             staff.calibrating = true;
@@ -238,6 +238,18 @@ void Kiosk::Impl::staffActivate(int tile) {
     renderStaffText();
 }
 
+bool Kiosk::Impl::staffClearHeld() {
+    // The children's characters go for good: a second tap (a child playing with the screen) is
+    // not enough, the armed tile must be held, within kClearArm of the tap that armed it.
+    if (!staff.confirmClear || now() - staff.clearArmedAt > kClearArm) {
+        staff.confirmClear = false;
+        return false;
+    }
+    staff.confirmClear = false;
+    clearGallery();
+    return true;
+}
+
 void Kiosk::Impl::staffButton(Button b) {
     if (staff.framing || staff.logs || staff.calibrating) {
         staff.framing = staff.logs = staff.calibrating = false;
@@ -254,6 +266,12 @@ void Kiosk::Impl::staffButton(Button b) {
 }
 
 void Kiosk::Impl::staffGesture(const drivers::Gesture& g) {
+    if (g.kind == drivers::GestureKind::LongPress && !staff.framing && !staff.logs &&
+        !staff.calibrating && staffTiles()[1].contains(g.x, g.y)) {
+        (void)staffClearHeld();
+        renderStaffText();
+        return;
+    }
     if (g.kind != drivers::GestureKind::Tap) {
         return;
     }
@@ -351,9 +369,10 @@ void Kiosk::Impl::drawStaff(float w, float h) {
         const Rect& r = tiles[i];
         const bool focus = static_cast<int>(i) == staff.focus;
         painter.quad(pb.icon(Icon::White), r,
-                     i == 1 && staff.confirmClear ? tint(200, 60, 50)
-                     : focus                      ? tint(90, 100, 120)
-                                                  : tint(64, 70, 84));
+                     i == 1 && staff.confirmClear && now() - staff.clearArmedAt <= kClearArm
+                         ? tint(200, 60, 50)
+                     : focus ? tint(90, 100, 120)
+                             : tint(64, 70, 84));
         painter.quad(pb.icon(icons[i]),
                      {r.x + r.w * 0.22f, r.y + r.h * 0.18f, r.w * 0.56f, r.h * 0.56f}, kWhite);
         if (i == 0) {

@@ -549,8 +549,8 @@ TEST(KioskSession, TheHiddenStaffScreen) {
     const Session s = runSession(
         "500 touch hold 20 20 3500\n"
         "5000 touch tap 164 99\n"   // clip set: the next one
-        "5600 touch tap 400 99\n"   // clear the gallery: once ...
-        "6000 touch tap 400 99\n"   // ... twice
+        "5600 touch tap 400 99\n"        // clear the gallery: a tap arms it ...
+        "5900 touch hold 400 99 800\n"   // ... and a hold clears
         "6600 touch tap 400 252\n"  // logs and versions
         "7200 touch tap 400 240\n"  // back to the tiles
         "7800 touch tap 635 252\n"  // leave
@@ -565,6 +565,90 @@ TEST(KioskSession, TheHiddenStaffScreen) {
     EXPECT_NE(s.find("staff", "staff cleared the gallery"), nullptr) << s.dump();
     EXPECT_NE(s.find("attract", "staff left"), nullptr) << s.dump();
     EXPECT_NE(s.find("staff", "next and turn held"), nullptr) << s.dump();
+}
+
+TEST(KioskSession, TheGalleryIsNotClearedByTapsOrAStaleArm) {
+    // A child who found the staff screen taps the trash tile twice, or taps it and holds it
+    // much later: the children's characters stay. Only a tap and a hold within 5 s clear.
+    const fs::path photo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(photo)) << photo;
+    const std::string start = "0 camera show " + photo.string() + "\n" + press(500) +
+                              "5000 touch hold 20 20 3500\n";
+    const Session taps = runSession(start +
+                                        "10000 touch tap 400 99\n10400 touch tap 400 99\n"
+                                        "11000 touch tap 400 99\n17000 touch hold 400 99 1200\n"
+                                        "20000 quit\n",
+                                    freshDir("staff-taps"), framesOff());
+    ASSERT_EQ(taps.exitCode, 0) << taps.dump();
+    ASSERT_NE(taps.find("staff", "long press in the corner"), nullptr) << taps.dump();
+    EXPECT_EQ(taps.find("staff", "cleared the gallery"), nullptr) << taps.dump();
+    const Session held = runSession(
+        start + "10000 touch tap 400 99\n11000 touch hold 400 99 1200\n16000 quit\n",
+        freshDir("staff-hold"), framesOff());
+    ASSERT_EQ(held.exitCode, 0) << held.dump();
+    EXPECT_NE(held.find("staff", "staff cleared the gallery: 1 entries removed"), nullptr)
+        << held.dump();
+}
+
+TEST(KioskSession, AJointHeldAndLetGoOnTheCheckScreenDoesNotHoldTheKiosk) {
+    // Next and turn together open the check screen during a show; a long press on a joint,
+    // lifted without moving, sends no drag end: the check screen still goes on by itself.
+    const fs::path photo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(photo)) << photo;
+    const Session probe = runSession("0 camera show " + photo.string() + "\n" + press(500) +
+                                         "4000 button next press\n4050 button turn press\n"
+                                         "4200 button next release\n4250 button turn release\n"
+                                         "6000 quit\n",
+                                     freshDir("hold-probe"), framesOff());
+    const KioskEvent* check = probe.find("check", "helper: turn and next together");
+    ASSERT_NE(check, nullptr) << probe.dump();
+    const auto neck = jointOnScreen(check->detail, "neck");
+    ASSERT_TRUE(neck) << check->detail;
+    const std::string at = std::to_string(static_cast<int>(neck->first)) + " " +
+                           std::to_string(static_cast<int>(neck->second));
+    const Session s = runSession("0 camera show " + photo.string() + "\n" + press(500) +
+                                     "4000 button next press\n4050 button turn press\n"
+                                     "4200 button next release\n4250 button turn release\n"
+                                     "5000 touch hold " + at + " 900\n40000 quit\n",
+                                 freshDir("hold"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* again = s.find("check", "helper: turn and next together");
+    ASSERT_NE(again, nullptr) << s.dump();
+    const KioskEvent* show = s.find("show", "first frame", s.indexOf(again));
+    ASSERT_NE(show, nullptr) << "stuck on the check screen:\n" << s.dump();
+    EXPECT_LT(show->tMs, 5900 + 8000 + 3000) << "within the check timeout of the last touch";
+}
+
+TEST(KioskSession, ACorrectionLeftForTheStaffScreenIsSaved) {
+    // A helper corrects the figure on the check screen, then opens the staff screen instead of
+    // playing: the correction goes into the child's gallery entry all the same.
+    const fs::path photo = asset("demo-drawing.png");
+    ASSERT_TRUE(fs::exists(photo)) << photo;
+    const std::string start = "0 camera show " + photo.string() + "\n" + press(500) +
+                              "4000 button play press\n5200 button play release\n";
+    const Session probe = runSession(start + "7000 quit\n", freshDir("staff-save-probe"),
+                                     framesOff());
+    const KioskEvent* check = probe.find("check", "helper: long press on play");
+    ASSERT_NE(check, nullptr) << probe.dump();
+    const auto torso = jointOnScreen(check->detail, "torso");
+    const auto hip = jointOnScreen(check->detail, "hip");
+    ASSERT_TRUE(torso && hip) << check->detail;
+    const int x = static_cast<int>(torso->first), y = static_cast<int>(torso->second);
+    const int dy = static_cast<int>(std::max(20.0f, (hip->second - torso->second) / 3));
+    const Session s = runSession(
+        start + "6000 touch drag " + std::to_string(x) + " " + std::to_string(y) + " " +
+            std::to_string(x) + " " + std::to_string(y + dy) + "\n" +
+            "8000 button next press\n8050 button turn press\n"
+            "11500 button next release\n11550 button turn release\n14000 quit\n",
+        freshDir("staff-save"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* moved = s.find("check", "correction: joint torso moved");
+    ASSERT_NE(moved, nullptr) << s.dump();
+    const KioskEvent* staff = s.find("staff", "next and turn held", s.indexOf(moved));
+    ASSERT_NE(staff, nullptr) << s.dump();
+    EXPECT_NE(s.find("staff", "correction saved to the gallery entry 1", s.indexOf(staff)),
+              nullptr)
+        << s.dump();
 }
 
 TEST(KioskSession, TheTouchCalibrationIsKeptAcrossARestartAndNonsenseIsRefused) {
