@@ -163,6 +163,7 @@ void Kiosk::Impl::enterCheck(const std::string& why) {
     // A rebuild of an earlier visit (or character) still in flight is not this one's.
     ++check.rebuildSerial;
     check.rebuilding = false;
+    check.rigAnnotation = current->annotation;
     check.undo.clear();  // undo takes back this visit's corrections, never another child's
     refreshCheckCache();
     layoutCheck();
@@ -223,6 +224,22 @@ void Kiosk::Impl::rebuild() {
         });
 }
 
+void Kiosk::Impl::dropRebuild(const std::string& why) {
+    if (!check.rebuilding) {
+        return;
+    }
+    ++check.rebuildSerial;
+    check.rebuilding = false;
+    check.showWhenRebuilt = false;
+    if (current && check.rigAnnotation) {
+        current->annotation = check.rigAnnotation;
+        if (state == State::Check) {
+            refreshCheckCache();
+        }
+    }
+    note(why + "; the figure is as its rig has it, without the corrections still being built");
+}
+
 void Kiosk::Impl::onRebuilt(std::uint64_t serial, Result<std::shared_ptr<CharacterAsset>> r) {
     if (serial != check.rebuildSerial) {
         if (r) {
@@ -238,6 +255,7 @@ void Kiosk::Impl::onRebuilt(std::uint64_t serial, Result<std::shared_ptr<Charact
         return;
     }
     std::shared_ptr<CharacterAsset> next = std::move(*r);
+    check.rigAnnotation = next->annotation;  // what this rig is made of
     if (current) {
         next->galleryId = current->galleryId;
         next->corrected = current->galleryId != 0;

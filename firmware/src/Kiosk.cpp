@@ -772,6 +772,10 @@ void Kiosk::Impl::tick() {
     }
     switch (state) {
         case State::Attract:
+            if (attractRetryAt != Instant{} && t >= attractRetryAt) {
+                attractRetryAt = Instant{};
+                setAttractStage();  // its characters again, after a stage that was given up
+            }
             break;
         case State::Scan:
             if (since(std::max(lastInput, stateSince)) >= milliseconds(k.scanTimeoutMs)) {
@@ -799,11 +803,8 @@ void Kiosk::Impl::tick() {
             // rig before that correction stays) after the understanding's own limit.
             if (check.rebuilding &&
                 since(check.rebuildSince) >= milliseconds(k.understandTimeoutMs)) {
-                ++check.rebuildSerial;
-                check.rebuilding = false;
-                check.showWhenRebuilt = false;
-                note("the corrected rig took longer than " + std::to_string(k.understandTimeoutMs) +
-                     " ms; the one before it stays");
+                dropRebuild("the corrected rig took longer than " +
+                            std::to_string(k.understandTimeoutMs) + " ms");
             }
             // Every touch and press counts as input (a drag's moves too): no drag holds it open.
             if (!check.rebuilding &&
@@ -1065,6 +1066,7 @@ void Kiosk::Impl::buildStage(std::vector<CharacterAsset*> cast, bool show) {
 }
 
 void Kiosk::Impl::setAttractStage() {
+    attractRetryAt = Instant{};
     std::vector<CharacterAsset*> cast;
     for (const auto& c : galleryChars) {
         if (cast.size() < opt.board.kiosk.attractCharacters) {
@@ -1163,7 +1165,9 @@ void Kiosk::Impl::saveCurrent() {
     const drivers::EntryId existing = c->galleryId;
     drivers::Gallery* g = dev.gallery.get();
     // On the loop's thread: the outcome, for the log and the friendly icon.
+    c->saving = true;
     auto report = [this, c, existing](const Result<drivers::EntryId>& id, std::size_t total) {
+        c->saving = false;
         if (id) {
             c->galleryId = *id;
             c->corrected = false;
@@ -1211,9 +1215,9 @@ void Kiosk::Impl::keepCurrent() {
     if (!current) {
         return;
     }
-    ++check.rebuildSerial;  // a rebuild still in flight is for a character that has gone
-    check.rebuilding = false;
-    if (current->galleryId == 0 || current->corrected) {
+    dropRebuild("the check screen was left while a correction was being built");
+    // Unless its save is on the worker already (a second one would make a second entry).
+    if (!current->saving && (current->galleryId == 0 || current->corrected)) {
         showSaved = false;  // this character's own save, not the last show's
         saveCurrent();
     }
@@ -1280,7 +1284,7 @@ void Kiosk::Impl::onButton(const drivers::ButtonEvent& e) {
         if (b == Button::Play && state == State::Show) {
             enterCheck("helper: long press on play");
         } else if (b == Button::Play && state == State::Staff && staff.focus == 1) {
-            (void)staffClearHeld();  // play held on the armed clear tile
+            (void)staffClearHeld(e.time - e.held);  // play held on the armed clear tile
             renderStaffText();
         }
         return;
@@ -1588,8 +1592,9 @@ void Kiosk::Impl::frame() {
         }
         dropFailedActors();
         const bool stageState = state == State::Attract || state == State::Show;
-        if (stageState && drawStreak.lasted(now()) >= kStageGiveUp) {
-            giveUpStage(drawError);
+        if (stageState && (drawStreak.lasted(now()) >= kStageGiveUp ||
+                           stageStreak.lasted(now()) >= kStageGiveUp)) {
+            giveUpStage(drawStreak.failing() ? drawError : "the stage fails every frame");
         }
     }
     if (shown) {
@@ -1719,16 +1724,17 @@ void Kiosk::Impl::giveUpStage(const std::string& why) {
         showProblem(ProblemKind::Internal, "the show cannot be drawn: " + why, State::Attract);
         return;
     }
-    log::error("stage", "the attract loop cannot be drawn (" + why + "): it goes on without its " +
-                            std::to_string(actors.size()) + " characters until a restart");
-    for (auto& c : galleryChars) {
-        retire(c);
-    }
-    galleryChars.clear();
-    retire(demo);
-    demo.reset();
-    note("attract stage given up: " + why);
-    setAttractStage();
+    // The attract loop goes on without characters for a while, then tries them again: the
+    // trouble may have been the GPU's for a moment, and the gallery stays whole.
+    log::error("stage",
+               "the attract loop cannot be drawn (" + why + "): without its " +
+                   std::to_string(actors.size()) + " characters for " +
+                   std::to_string(
+                       std::chrono::duration_cast<std::chrono::seconds>(kAttractRetry).count()) +
+                   " s");
+    note("attract stage given up for a while: " + why);
+    buildStage({}, false);
+    attractRetryAt = now() + kAttractRetry;
 }
 
 // --- the public face -------------------------------------------------------------------------

@@ -77,9 +77,10 @@ struct CheckState {
     std::uint64_t edits = 0;                  // corrections made
     std::uint64_t rebuildSerial = 0;          // the latest rebuild asked for
     bool rebuilding = false;
-    Instant
-        rebuildSince{};    // a rebuild that takes longer than the understanding's limit is dropped
-    Instant flashUntil{};  // a refused correction flashes a cross
+    // A rebuild that takes longer than the understanding's limit is dropped.
+    Instant rebuildSince{};
+    std::optional<annotation::Annotation> rigAnnotation;  // what the character's rig was built from
+    Instant flashUntil{};                                 // a refused correction flashes a cross
     bool showWhenRebuilt = false;        // play was pressed while a correction was being built
     std::vector<cv::Rect> partBoxes;     // per annotation part, drawing px (empty mask: empty)
     std::vector<cv::Rect> segmentBoxes;  // per annotation segment
@@ -177,6 +178,9 @@ struct Kiosk::Impl {
     void checkButton(Button b);
     bool applyEdit(annotation::Annotation edited, const std::string& what);
     void rebuild();
+    // A rebuild in flight will not be waited for: the character's annotation goes back to the
+    // one its rig was built from (a correction not in the rig would be saved without it).
+    void dropRebuild(const std::string& why);
     void refreshCheckCache();
     void layoutCheck();
     Rect checkDrawingArea() const;
@@ -191,7 +195,8 @@ struct Kiosk::Impl {
     void staffGesture(const drivers::Gesture& g);
     void staffButton(Button b);
     void staffActivate(int tile);
-    bool staffClearHeld();  // the armed clear tile held (or play held on it): clears
+    // The armed clear tile held (or play held on it) by a press that began at `pressedAt`.
+    bool staffClearHeld(Instant pressedAt);
     static constexpr Duration kClearArm = std::chrono::seconds(5);
     std::array<Rect, 6> staffTiles() const;
     void renderStaffText();
@@ -314,9 +319,11 @@ struct Kiosk::Impl {
     FailureStreak displayStreak;
     // A frame the renderer refuses shows the problem picture instead (drawFallback). A stage
     // that cannot be drawn for kStageGiveUp is given up (giveUpStage): the show ends with the
-    // problem picture, the attract loop goes on without its characters. An actor that fails on
-    // its own is left out of the stage at once (dropFailedActors).
+    // problem picture, the attract loop goes on without its characters for kAttractRetry. An
+    // actor that fails on its own is left out of the stage at once (dropFailedActors).
     static constexpr Duration kStageGiveUp = std::chrono::seconds(1);
+    static constexpr Duration kAttractRetry = std::chrono::seconds(60);
+    Instant attractRetryAt{};  // an attract stage given up: when its characters come back
     Status drawFallback(const display::Frame& f, const render::RenderTarget& target);
     void giveUpStage(const std::string& why);
     void dropFailedActors();

@@ -193,6 +193,7 @@ void Kiosk::Impl::clearGallery() {
                 why = st.error().message;
             }
         }
+        removed += g->removeUnread();  // a newer firmware's entries are children's drawings too
         l->post([this, removed, why] {
             note("staff cleared the gallery: " + std::to_string(removed) + " entries removed" +
                  (why.empty() ? "" : "; " + why));
@@ -215,8 +216,10 @@ void Kiosk::Impl::staffActivate(int tile) {
             break;
         }
         case 1:  // clear the gallery: a tap arms it (the tile turns red), a hold clears
-            staff.confirmClear = true;
-            staff.clearArmedAt = now();
+            if (!staff.confirmClear || now() - staff.clearArmedAt > kClearArm) {
+                staff.confirmClear = true;  // a press while armed keeps the first arm's time
+                staff.clearArmedAt = now();
+            }
             return;
         case 2:
             staff.calibrating = true;
@@ -238,10 +241,12 @@ void Kiosk::Impl::staffActivate(int tile) {
     renderStaffText();
 }
 
-bool Kiosk::Impl::staffClearHeld() {
+bool Kiosk::Impl::staffClearHeld(Instant pressedAt) {
     // The children's characters go for good: a second tap (a child playing with the screen) is
-    // not enough, the armed tile must be held, within kClearArm of the tap that armed it.
-    if (!staff.confirmClear || now() - staff.clearArmedAt > kClearArm) {
+    // not enough, the armed tile must be held, within kClearArm of the tap that armed it, by a
+    // press that began after it (the hold that armed it does not count twice).
+    if (!staff.confirmClear || pressedAt <= staff.clearArmedAt ||
+        now() - staff.clearArmedAt > kClearArm) {
         staff.confirmClear = false;
         return false;
     }
@@ -268,7 +273,7 @@ void Kiosk::Impl::staffButton(Button b) {
 void Kiosk::Impl::staffGesture(const drivers::Gesture& g) {
     if (g.kind == drivers::GestureKind::LongPress && !staff.framing && !staff.logs &&
         !staff.calibrating && staffTiles()[1].contains(g.x, g.y)) {
-        (void)staffClearHeld();
+        (void)staffClearHeld(g.time - g.duration);
         renderStaffText();
         return;
     }

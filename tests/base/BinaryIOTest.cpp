@@ -69,6 +69,19 @@ TEST(BinaryIO, RejectsFutureVersionsAndOtherMagic) {
     auto other = open(file, "PUPRIG", 9);
     ASSERT_FALSE(other);
     EXPECT_EQ(other.error().code, Errc::ParseError);
+    // The version lies outside the checksum: 0, or a bit flipped high, is a damaged header,
+    // which a gallery quarantines, not a newer file it keeps for a newer firmware.
+    for (const int v : {0, 18, 0x81}) {
+        auto bad = file;
+        bad[8] = static_cast<std::uint8_t>(v);
+        auto opened = open(bad, "PUPTEST", 1);
+        ASSERT_FALSE(opened);
+        EXPECT_EQ(opened.error().code, Errc::Corrupt) << "version " << v;
+        EXPECT_NE(opened.error().message.find("header is damaged"), std::string::npos);
+    }
+    auto newer = file;
+    newer[8] = 17;  // 16 ahead of 1: still taken as newer
+    EXPECT_EQ(open(newer, "PUPTEST", 1).error().code, Errc::Unsupported);
 }
 
 TEST(BinaryIO, RefusesCountsAboveTheLimitWithoutAllocating) {

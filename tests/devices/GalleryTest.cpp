@@ -298,6 +298,13 @@ TEST(Gallery, EntriesFromANewerFirmwareAreLeftInPlaceAfterARollback) {
         EXPECT_EQ(fs.contents("/gallery/" + Gallery::fileName(i + 1)), newer[i])
             << "entry " << i + 1 << " untouched";
     }
+    // A staff clear removes them too: they are children's drawings all the same.
+    auto g = Gallery::open(fs, config);
+    ASSERT_TRUE(g);
+    EXPECT_EQ((*g)->removeUnread(), 20u);
+    EXPECT_FALSE(fs.exists("/gallery/entry-0000000001.ppg"));
+    EXPECT_FALSE(fs.exists("/gallery/entry-0000000020.ppg"));
+    EXPECT_EQ((*g)->removeUnread(), 0u);
 }
 
 TEST(Gallery, LeftoverTemporaryFileIsRemovedOnOpen) {

@@ -105,6 +105,7 @@ public:
     bool autoVsync = true;  // complete each flip at once
     bool failAtomic = false;
     bool loseFlipEvents = false;
+    int busyModesets = 0;  // the next modesets fail with EBUSY
     int framebuffersAdded = 0, atomicCalls = 0, legacyCalls = 0, modesets = 0, flipsQueued = 0,
         releases = 0;
     BufferId onScreen = 0, inFlight = 0;
@@ -113,6 +114,10 @@ public:
 private:
     BufferId bufferOf(FramebufferId fb) const { return static_cast<BufferId>(fb - 100); }
     Status modeset(FramebufferId fb) {
+        if (busyModesets > 0) {  // a flip the driver still holds
+            --busyModesets;
+            return fail(Errc::DeviceError, "EBUSY");
+        }
         ++modesets;
         onScreen = bufferOf(fb);
         return {};

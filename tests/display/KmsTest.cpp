@@ -166,6 +166,27 @@ TEST(KmsPresenter, AFlipEventThatNeverComesCostsTwoFramesNotEveryFrame) {
     EXPECT_TRUE(dev.violations.empty()) << dev.violations.front();
 }
 
+TEST(KmsPresenter, ABusyModesetWhileRecoveringIsTriedAgainAndKeepsAtomic) {
+    // The flip taken as lost was only late (a panel in power saving): the driver refuses the
+    // modeset with EBUSY. That is no reason to give up atomic commits for good.
+    FakeKmsDevice dev(3);
+    Presenter p(dev);
+    ASSERT_TRUE(p.present(20ms));
+    dev.loseFlipEvents = true;
+    ASSERT_TRUE(p.present(20ms));
+    dev.loseFlipEvents = false;
+    EXPECT_FALSE(p.present(20ms));
+    dev.busyModesets = 1;
+    EXPECT_FALSE(p.present(20ms)) << "the modeset of the recovery is refused";
+    EXPECT_TRUE(p.atomic()) << "still atomic";
+    const int modesets = dev.modesets;
+    ASSERT_TRUE(p.present(20ms)) << "the next frame sets the mode";
+    EXPECT_EQ(dev.modesets, modesets + 1);
+    ASSERT_TRUE(p.present(20ms)) << "and flips again";
+    EXPECT_EQ(dev.legacyCalls, 0);
+    EXPECT_TRUE(dev.violations.empty()) << dev.violations.front();
+}
+
 TEST(KmsPresenter, CachesOneFramebufferPerBufferObject) {
     FakeKmsDevice dev(3);
     Presenter p(dev);

@@ -548,12 +548,12 @@ TEST(KioskSession, TheCheckScreenGoesOnByItself) {
 TEST(KioskSession, TheHiddenStaffScreen) {
     const Session s = runSession(
         "500 touch hold 20 20 3500\n"
-        "5000 touch tap 164 99\n"   // clip set: the next one
-        "5600 touch tap 400 99\n"        // clear the gallery: a tap arms it ...
-        "5900 touch hold 400 99 800\n"   // ... and a hold clears
-        "6600 touch tap 400 252\n"  // logs and versions
-        "7200 touch tap 400 240\n"  // back to the tiles
-        "7800 touch tap 635 252\n"  // leave
+        "5000 touch tap 164 99\n"       // clip set: the next one
+        "5600 touch tap 400 99\n"       // clear the gallery: a tap arms it ...
+        "5900 touch hold 400 99 800\n"  // ... and a hold clears
+        "6600 touch tap 400 252\n"      // logs and versions
+        "7200 touch tap 400 240\n"      // back to the tiles
+        "7800 touch tap 635 252\n"      // leave
         "9000 button next press\n9050 button turn press\n12500 button next release\n"
         "12550 button turn release\n14000 quit\n",
         freshDir("staff"), framesOff());
@@ -572,8 +572,8 @@ TEST(KioskSession, TheGalleryIsNotClearedByTapsOrAStaleArm) {
     // much later: the children's characters stay. Only a tap and a hold within 5 s clear.
     const fs::path photo = asset("demo-drawing.png");
     ASSERT_TRUE(fs::exists(photo)) << photo;
-    const std::string start = "0 camera show " + photo.string() + "\n" + press(500) +
-                              "5000 touch hold 20 20 3500\n";
+    const std::string start =
+        "0 camera show " + photo.string() + "\n" + press(500) + "5000 touch hold 20 20 3500\n";
     const Session taps = runSession(start +
                                         "10000 touch tap 400 99\n10400 touch tap 400 99\n"
                                         "11000 touch tap 400 99\n17000 touch hold 400 99 1200\n"
@@ -582,12 +582,28 @@ TEST(KioskSession, TheGalleryIsNotClearedByTapsOrAStaleArm) {
     ASSERT_EQ(taps.exitCode, 0) << taps.dump();
     ASSERT_NE(taps.find("staff", "long press in the corner"), nullptr) << taps.dump();
     EXPECT_EQ(taps.find("staff", "cleared the gallery"), nullptr) << taps.dump();
-    const Session held = runSession(
-        start + "10000 touch tap 400 99\n11000 touch hold 400 99 1200\n16000 quit\n",
-        freshDir("staff-hold"), framesOff());
+    const Session held =
+        runSession(start + "10000 touch tap 400 99\n11000 touch hold 400 99 1200\n16000 quit\n",
+                   freshDir("staff-hold"), framesOff());
     ASSERT_EQ(held.exitCode, 0) << held.dump();
     EXPECT_NE(held.find("staff", "staff cleared the gallery: 1 entries removed"), nullptr)
         << held.dump();
+    // With the buttons: next to the bin, then one long hold of play arms it but does not
+    // clear; a later hold does.
+    const std::string toBin = start + "10000 button next press\n10100 button next release\n";
+    const Session oneHold =
+        runSession(toBin + "11000 button play press\n12500 button play release\n15000 quit\n",
+                   freshDir("staff-one-hold"), framesOff());
+    ASSERT_EQ(oneHold.exitCode, 0) << oneHold.dump();
+    EXPECT_EQ(oneHold.find("staff", "cleared the gallery"), nullptr) << oneHold.dump();
+    const Session twoHolds =
+        runSession(toBin +
+                       "11000 button play press\n11100 button play release\n"
+                       "12000 button play press\n13500 button play release\n15000 quit\n",
+                   freshDir("staff-two-holds"), framesOff());
+    ASSERT_EQ(twoHolds.exitCode, 0) << twoHolds.dump();
+    EXPECT_NE(twoHolds.find("staff", "staff cleared the gallery: 1 entries removed"), nullptr)
+        << twoHolds.dump();
 }
 
 TEST(KioskSession, AJointHeldAndLetGoOnTheCheckScreenDoesNotHoldTheKiosk) {
@@ -609,7 +625,8 @@ TEST(KioskSession, AJointHeldAndLetGoOnTheCheckScreenDoesNotHoldTheKiosk) {
     const Session s = runSession("0 camera show " + photo.string() + "\n" + press(500) +
                                      "4000 button next press\n4050 button turn press\n"
                                      "4200 button next release\n4250 button turn release\n"
-                                     "5000 touch hold " + at + " 900\n40000 quit\n",
+                                     "5000 touch hold " +
+                                     at + " 900\n40000 quit\n",
                                  freshDir("hold"), framesOff());
     ASSERT_EQ(s.exitCode, 0) << s.dump();
     const KioskEvent* again = s.find("check", "helper: turn and next together");
@@ -626,8 +643,8 @@ TEST(KioskSession, ACorrectionLeftForTheStaffScreenIsSaved) {
     ASSERT_TRUE(fs::exists(photo)) << photo;
     const std::string start = "0 camera show " + photo.string() + "\n" + press(500) +
                               "4000 button play press\n5200 button play release\n";
-    const Session probe = runSession(start + "7000 quit\n", freshDir("staff-save-probe"),
-                                     framesOff());
+    const Session probe =
+        runSession(start + "7000 quit\n", freshDir("staff-save-probe"), framesOff());
     const KioskEvent* check = probe.find("check", "helper: long press on play");
     ASSERT_NE(check, nullptr) << probe.dump();
     const auto torso = jointOnScreen(check->detail, "torso");
@@ -635,19 +652,18 @@ TEST(KioskSession, ACorrectionLeftForTheStaffScreenIsSaved) {
     ASSERT_TRUE(torso && hip) << check->detail;
     const int x = static_cast<int>(torso->first), y = static_cast<int>(torso->second);
     const int dy = static_cast<int>(std::max(20.0f, (hip->second - torso->second) / 3));
-    const Session s = runSession(
-        start + "6000 touch drag " + std::to_string(x) + " " + std::to_string(y) + " " +
-            std::to_string(x) + " " + std::to_string(y + dy) + "\n" +
-            "8000 button next press\n8050 button turn press\n"
-            "11500 button next release\n11550 button turn release\n14000 quit\n",
-        freshDir("staff-save"), framesOff());
+    const Session s =
+        runSession(start + "6000 touch drag " + std::to_string(x) + " " + std::to_string(y) + " " +
+                       std::to_string(x) + " " + std::to_string(y + dy) + "\n" +
+                       "8000 button next press\n8050 button turn press\n"
+                       "11500 button next release\n11550 button turn release\n14000 quit\n",
+                   freshDir("staff-save"), framesOff());
     ASSERT_EQ(s.exitCode, 0) << s.dump();
     const KioskEvent* moved = s.find("check", "correction: joint torso moved");
     ASSERT_NE(moved, nullptr) << s.dump();
     const KioskEvent* staff = s.find("staff", "next and turn held", s.indexOf(moved));
     ASSERT_NE(staff, nullptr) << s.dump();
-    EXPECT_NE(s.find("staff", "correction saved to the gallery entry 1", s.indexOf(staff)),
-              nullptr)
+    EXPECT_NE(s.find("staff", "correction saved to the gallery entry 1", s.indexOf(staff)), nullptr)
         << s.dump();
 }
 

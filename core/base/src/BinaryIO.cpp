@@ -92,7 +92,13 @@ Result<Opened> open(std::span<const std::uint8_t> file, std::string_view magic,
     o.version = static_cast<std::uint32_t>(getLe(file, 8, 4));
     const std::uint64_t size = getLe(file, 16, 8);
     const auto crc = static_cast<std::uint32_t>(getLe(file, 24, 4));
-    if (o.version == 0 || o.version > maxVersion) {
+    // The header is outside the checksum: a version of 0 or far beyond this build's is a
+    // damaged header, not a newer file (which a caller may keep for the firmware that reads it).
+    if (o.version == 0 || o.version > maxVersion + kMaxVersionsAhead) {
+        return fail(Errc::Corrupt, std::string(magic) + " header is damaged (version " +
+                                       std::to_string(o.version) + ")");
+    }
+    if (o.version > maxVersion) {
         return fail(Errc::Unsupported, std::string(magic) + " version " +
                                            std::to_string(o.version) +
                                            " is not supported (this build reads 1.." +

@@ -85,6 +85,9 @@ std::string planarProblem(const Mesh& m) {
     std::vector<std::uint64_t> edges;
     edges.reserve(3 * m.triangles.size());
     for (const auto& t : m.triangles) {
+        if (t[0] >= m.rest.size() || t[1] >= m.rest.size() || t[2] >= m.rest.size()) {
+            return "a triangle uses a vertex it does not have";  // (the writer's input)
+        }
         const glm::dvec2 a = m.rest[t[0]], b = m.rest[t[1]], c = m.rest[t[2]];
         const double area2 = (b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x);
         const int s = area2 > 0 ? 1 : area2 < 0 ? -1 : 0;

@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <charconv>
 #include <optional>
 #include <poll.h>
@@ -137,18 +138,21 @@ GpiodButtons::GpiodButtons(EventLoop& loop, const GpioButtonsConfig& config) {
                     return;
                 }
                 try {
+                    Instant last = impl_->loop.now();
                     for (const gpiod::line_event& ev : line.line.event_read_multiple()) {
                         const Instant now = impl_->loop.now();
                         const Instant t =
                             plausibleTimestamp(fromNanoseconds(ev.timestamp.count()), now);
                         const bool high = ev.event_type == gpiod::line_event::RISING_EDGE;
                         impl_->debouncer.onLevel(index, high != line.activeLow, t);
+                        last = std::max(last, t);
                     }
                     // The kernel keeps 16 events per line and drops the rest: after a burst
                     // (a bouncy switch while the loop was busy) the last edge, a release, may be
                     // lost. The level now says where the button really is.
+                    // Never before the last edge read (the kernel's clock may run ahead of ours).
                     impl_->debouncer.onLevelRead(
-                        index, (line.line.get_value() == 0) == line.activeLow, impl_->loop.now());
+                        index, (line.line.get_value() == 0) == line.activeLow, last);
                 } catch (const std::exception& e) {
                     report(DeviceEventKind::Error,
                            "button '" + impl_->debouncer.names()[index] +

@@ -352,12 +352,14 @@ void LibcameraCamera::Impl::retryRefused() {
     if (!running || !camera) {
         return;
     }
+    if (!wantPreview && !pendingStill) {
+        stop();  // nothing wanted any more: the next start() queues every request afresh
+        return;
+    }
     std::vector<libcamera::Request*> again;
     again.swap(refused);
     for (libcamera::Request* r : again) {
-        if (wantPreview || pendingStill) {
-            queue(r);  // refused again: back on the list, the timer rearmed
-        }
+        queue(r);  // refused again: back on the list, the timer rearmed
     }
 }
 

@@ -353,7 +353,25 @@ void Gallery::keepUnread(const std::string& file, const std::string& reason) {
     // Not damaged: written by a newer firmware (a rollback). It stays where it is, untouched
     // and never counted against the bounds, for the newer firmware to show again.
     problems_.push_back(GalleryProblem{file, reason, false});
+    unread_.push_back(file);
     log::warning(kComponent, file + " is from a newer firmware (" + reason + "); left in place");
+}
+
+std::size_t Gallery::removeUnread() {
+    const std::lock_guard lock(mutex_);
+    std::size_t removed = 0;
+    for (const std::string& f : unread_) {
+        if (auto s = fs_->unlink(path(f)); s || s.error() == ENOENT) {
+            ++removed;
+        } else {
+            log::warning(kComponent, "cannot remove " + f + ": " + sysText(s.error()));
+        }
+    }
+    unread_.clear();
+    if (removed > 0) {
+        (void)fs_->fsyncDirectory(config_.root);
+    }
+    return removed;
 }
 
 void Gallery::quarantine(const std::string& file, const std::string& reason) {

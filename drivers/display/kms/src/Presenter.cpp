@@ -76,6 +76,7 @@ Status Presenter::waitForFlip(std::chrono::milliseconds timeout) {
 }
 
 Status Presenter::present(std::chrono::milliseconds flipTimeout) {
+    bool recovering = false;
     if (auto st = waitForFlip(flipTimeout); !st) {
         if (pending_ == 0 || ++missedFlips_ < kMissedFlipsBeforeModeset) {
             return st;
@@ -85,6 +86,7 @@ Status Presenter::present(std::chrono::milliseconds flipTimeout) {
                                     "is set again");
         flipped();
         modeSet_ = false;
+        recovering = true;
     }
     missedFlips_ = 0;
     auto buffer = device_.lockFrontBuffer();
@@ -102,7 +104,9 @@ Status Presenter::present(std::chrono::milliseconds flipTimeout) {
     }
     if (!modeSet_) {
         Status st = atomic_ ? device_.modesetAtomic(fb) : device_.modesetLegacy(fb);
-        if (!st && atomic_) {
+        // After a flip taken as lost the driver may still hold it (EBUSY): that says nothing
+        // about atomic commits, and the next frame sets the mode again.
+        if (!st && atomic_ && !recovering) {
             log::warning("display",
                          "atomic modeset failed (" + st.error().message + "); using legacy KMS");
             atomic_ = false;
@@ -117,6 +121,15 @@ Status Presenter::present(std::chrono::milliseconds flipTimeout) {
             device_.releaseBuffer(scanout_);
         }
         scanout_ = *buffer;
+        if (recovering) {
+            // The lost flip's event, should it come after all, must not complete the next flip.
+            pollfd p{device_.eventFd(), POLLIN, 0};
+            while (::poll(&p, 1, 0) > 0 && (p.revents & POLLIN) != 0) {
+                if (!device_.handleEvents([] {})) {
+                    break;
+                }
+            }
+        }
         return {};
     }
     Status st = atomic_ ? device_.flipAtomic(fb) : device_.flipLegacy(fb);

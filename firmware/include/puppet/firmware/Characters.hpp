@@ -36,6 +36,7 @@ struct CharacterAsset {
     std::vector<std::string> notes;
     drivers::EntryId galleryId = 0;  // 0: not in the gallery (yet)
     bool corrected = false;          // a helper changed it after it was saved
+    bool saving = false;             // a save is on the worker (the loop's thread only)
     double buildMs = 0;
 };
 

@@ -22,6 +22,8 @@
 namespace puppet::bin {
 
 inline constexpr std::size_t kHeaderSize = 32;
+// A version this far beyond the reader's is a damaged header rather than a newer file.
+inline constexpr std::uint32_t kMaxVersionsAhead = 16;
 
 std::uint32_t crc32(std::span<const std::uint8_t> bytes);
 

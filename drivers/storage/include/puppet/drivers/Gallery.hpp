@@ -77,6 +77,9 @@ public:
     // the entry is either the old or the new one.
     Status replace(EntryId id, const GalleryEntry& entry);
     Status remove(EntryId id);
+    // Removes the entries left in place as a newer firmware's (problems() lists them): a staff
+    // clear means every child's drawing. Returns how many went.
+    std::size_t removeUnread();
     // Reads and checks one entry. A corrupt one is quarantined and reported (Errc::Corrupt).
     Result<GalleryEntry> load(EntryId id);
 
@@ -94,6 +97,7 @@ private:
     Status validate(const GalleryEntry& entry) const;
     Status writeEntry(EntryId id, const std::vector<std::uint8_t>& bytes, const char* what);
     void keepUnread(const std::string& file, const std::string& reason);
+    std::vector<std::string> unread_;  // files of a newer firmware, left in place
     void quarantine(const std::string& file, const std::string& reason);
     void enforceBounds(EntryId keep);
     std::string path(const std::string& name) const { return joinPath(config_.root, name); }
