@@ -432,29 +432,46 @@ TEST(KioskSession, AHelperCorrectsTheFigureOnTheCheckScreen) {
     EXPECT_GE(show->tMs, 13000);
 }
 
+// The demo drawing shown, play held into the check screen, and a drag at `atMs` that moves its
+// torso a little down (inside the dress): found on the screen by a probe session in `dir`.
+struct TorsoEdit {
+    std::string start;  // the script up to the check screen
+    std::string drag;   // the drag's script line; empty when the probe found no check screen
+    Session probe;
+};
+
+TorsoEdit torsoEdit(const fs::path& dir, int atMs) {
+    TorsoEdit e;
+    e.start = "0 camera show " + asset("demo-drawing.png").string() + "\n" + press(500) +
+              "4000 button play press\n5200 button play release\n";
+    e.probe = runSession(e.start + "7000 quit\n", dir, framesOff());
+    const KioskEvent* check = e.probe.find("check", "helper: long press on play");
+    if (check == nullptr) {
+        return e;
+    }
+    const auto torso = jointOnScreen(check->detail, "torso");
+    const auto hip = jointOnScreen(check->detail, "hip");
+    if (!torso || !hip) {
+        return e;
+    }
+    const int x = static_cast<int>(torso->first), y = static_cast<int>(torso->second);
+    const int dy = static_cast<int>(std::max(20.0f, (hip->second - torso->second) / 3));
+    e.drag = std::to_string(atMs) + " touch drag " + std::to_string(x) + " " + std::to_string(y) +
+             " " + std::to_string(x) + " " + std::to_string(y + dy) + "\n";
+    return e;
+}
+
 TEST(KioskSession, ACorrectionAfterTheShowReplacesTheSavedEntry) {
     // The child's character is shown and saved; a helper then holds play, corrects the figure
     // on the check screen and plays it again: the gallery entry must hold the corrected rig.
-    const fs::path photo = asset("demo-drawing.png");
-    ASSERT_TRUE(fs::exists(photo)) << photo;
+    ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
     const auto dir = freshDir("correct-saved");
-    SessionOptions o = framesOff();
-    const std::string start = "0 camera show " + photo.string() + "\n" + press(500) +
-                              "4000 button play press\n" + "5200 button play release\n";
-    const Session probe = runSession(start + "7000 quit\n", dir / "probe", o);
-    ASSERT_EQ(probe.exitCode, 0) << probe.dump();
-    ASSERT_NE(probe.find("show", "saved to the gallery as entry 1"), nullptr) << probe.dump();
-    const KioskEvent* check = probe.find("check", "helper: long press on play");
-    ASSERT_NE(check, nullptr) << probe.dump();
-    const auto torso = jointOnScreen(check->detail, "torso");
-    const auto hip = jointOnScreen(check->detail, "hip");
-    ASSERT_TRUE(torso && hip) << check->detail;
-    const int x = static_cast<int>(torso->first), y = static_cast<int>(torso->second);
-    const int dy = static_cast<int>(std::max(20.0f, (hip->second - torso->second) / 3));
-    const Session s = runSession(start + "6000 touch drag " + std::to_string(x) + " " +
-                                     std::to_string(y) + " " + std::to_string(x) + " " +
-                                     std::to_string(y + dy) + "\n" + press(9000) + "14000 quit\n",
-                                 dir / "edit", o);
+    const TorsoEdit e = torsoEdit(dir / "probe", 6000);
+    ASSERT_EQ(e.probe.exitCode, 0) << e.probe.dump();
+    ASSERT_NE(e.probe.find("show", "saved to the gallery as entry 1"), nullptr) << e.probe.dump();
+    ASSERT_FALSE(e.drag.empty()) << e.probe.dump();
+    const Session s =
+        runSession(e.start + e.drag + press(9000) + "14000 quit\n", dir / "edit", framesOff());
     ASSERT_EQ(s.exitCode, 0) << s.dump();
     const KioskEvent* moved = s.find("check", "correction: joint torso moved");
     ASSERT_NE(moved, nullptr) << s.dump();
@@ -639,25 +656,15 @@ TEST(KioskSession, AJointHeldAndLetGoOnTheCheckScreenDoesNotHoldTheKiosk) {
 TEST(KioskSession, ACorrectionLeftForTheStaffScreenIsSaved) {
     // A helper corrects the figure on the check screen, then opens the staff screen instead of
     // playing: the correction goes into the child's gallery entry all the same.
-    const fs::path photo = asset("demo-drawing.png");
-    ASSERT_TRUE(fs::exists(photo)) << photo;
-    const std::string start = "0 camera show " + photo.string() + "\n" + press(500) +
-                              "4000 button play press\n5200 button play release\n";
-    const Session probe =
-        runSession(start + "7000 quit\n", freshDir("staff-save-probe"), framesOff());
-    const KioskEvent* check = probe.find("check", "helper: long press on play");
-    ASSERT_NE(check, nullptr) << probe.dump();
-    const auto torso = jointOnScreen(check->detail, "torso");
-    const auto hip = jointOnScreen(check->detail, "hip");
-    ASSERT_TRUE(torso && hip) << check->detail;
-    const int x = static_cast<int>(torso->first), y = static_cast<int>(torso->second);
-    const int dy = static_cast<int>(std::max(20.0f, (hip->second - torso->second) / 3));
-    const Session s =
-        runSession(start + "6000 touch drag " + std::to_string(x) + " " + std::to_string(y) + " " +
-                       std::to_string(x) + " " + std::to_string(y + dy) + "\n" +
-                       "8000 button next press\n8050 button turn press\n"
-                       "11500 button next release\n11550 button turn release\n14000 quit\n",
-                   freshDir("staff-save"), framesOff());
+    ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
+    const auto dir = freshDir("staff-save");
+    const TorsoEdit e = torsoEdit(dir / "probe", 6000);
+    ASSERT_FALSE(e.drag.empty()) << e.probe.dump();
+    const Session s = runSession(e.start + e.drag +
+                                     "8000 button next press\n8050 button turn press\n"
+                                     "11500 button next release\n11550 button turn release\n"
+                                     "14000 quit\n",
+                                 dir / "edit", framesOff());
     ASSERT_EQ(s.exitCode, 0) << s.dump();
     const KioskEvent* moved = s.find("check", "correction: joint torso moved");
     ASSERT_NE(moved, nullptr) << s.dump();
