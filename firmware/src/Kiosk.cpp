@@ -1040,6 +1040,7 @@ void Kiosk::Impl::buildStage(std::vector<CharacterAsset*> cast, bool show) {
     }
     so.skipFailingActors = true;  // one character that cannot be drawn must not stop the others
     stage = std::make_unique<scene::Stage>(so);
+    (void)stageStreak.ended();  // a new stage gets its own second before it is given up
     stageForShow = show;
     stageTime0 = seconds();
     stageKeys.clear();

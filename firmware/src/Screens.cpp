@@ -326,9 +326,7 @@ Status Kiosk::Impl::draw(const display::Frame& f) {
         }
         return drawn;
     }
-    if (drawError != drawn.error().message) {
-        drawError = drawn.error().message;
-    }
+    drawError = drawn.error().message;
     if (drawStreak.failed(now())) {
         log::error("render", "the frame could not be drawn: " + drawError + " (" +
                                  drawStreak.tally(now()) + "); the problem picture instead");
