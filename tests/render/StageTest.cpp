@@ -253,8 +253,12 @@ TEST(Stage, AKioskStageLeavesFailingActorsOutAndSaysWhy) {
     EXPECT_TRUE(validate(list)) << "c's partial vertices and texture were undone";
     EXPECT_EQ(list.textures.size(), 4u) << "backdrop, floor, shadow and b's card";
     EXPECT_EQ(list.vertices.size() % 4, 0u) << "only whole quads";
-    EXPECT_EQ(list.commands.size(), 2u + 2u + 1u)
-        << "backdrop, floor, the shadows of b and c (a has no pose) and b's card";
+    std::size_t visible = 0;
+    for (const DrawCmd& cmd : list.commands) {
+        visible += cmd.visible ? 1u : 0u;
+    }
+    EXPECT_EQ(visible, 2u + 1u + 1u)
+        << "backdrop, floor, b's shadow (a has no pose, c's is hidden with it) and b's card";
 
     a.failAt_ = -1;
     c.breakAppend_ = false;

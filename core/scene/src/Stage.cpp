@@ -154,7 +154,7 @@ Stage::Stage(StageOptions options) : options_(std::move(options)) {
 }
 
 void Stage::add(Actor& actor) {
-    actors_.push_back(Slot{&actor, {}, 0, false});
+    actors_.push_back(Slot{&actor, {}, 0, false, -1});
     order_.reserve(actors_.size());
 }
 
@@ -293,7 +293,10 @@ Status Stage::frame(double seconds, int width, int height, DrawList& out) {
         }
     } else if (options_.shadows && !options_.transparent) {
         for (std::uint32_t i : order_) {
+            const std::size_t before = out.commands.size();
             appendShadow(actors_[i], out);
+            actors_[i].shadowCmd =
+                out.commands.size() > before ? static_cast<std::int64_t>(before) : -1;
         }
     }
     for (std::uint32_t i : order_) {
@@ -310,6 +313,9 @@ Status Stage::frame(double seconds, int width, int height, DrawList& out) {
             out.indices.resize(indices);
             out.transforms.resize(transforms);
             out.commands.resize(commands);
+            if (actors_[i].shadowCmd >= 0) {  // no shadow without its character
+                out.commands[static_cast<std::size_t>(actors_[i].shadowCmd)].visible = false;
+            }
             actors_[i].failed = true;
             failures_.push_back({actors_[i].actor, st.error()});
         }

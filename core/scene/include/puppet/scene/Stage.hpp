@@ -114,8 +114,9 @@ private:
     struct Slot {
         Actor* actor = nullptr;
         ActorPose pose;
-        double depth = 0;     // along the camera's forward, m
-        bool failed = false;  // left out of this frame
+        double depth = 0;             // along the camera's forward, m
+        bool failed = false;          // left out of this frame
+        std::int64_t shadowCmd = -1;  // its shadow's command in this frame's list, if drawn
     };
     struct Image {
         TextureRef ref;
