@@ -1043,9 +1043,6 @@ void Kiosk::Impl::buildStage(std::vector<CharacterAsset*> cast, bool show) {
     (void)stageStreak.ended();  // a new stage gets its own second before it is given up
     stageForShow = show;
     stageTime0 = seconds();
-    stageKeys.clear();
-    actors.clear();
-    actorCast.clear();
     for (std::size_t i = 0; i < n; ++i) {
         CharacterAsset* c = cast[i];
         if (c == nullptr || !c->model) {
@@ -1705,13 +1702,18 @@ void Kiosk::Impl::dropFailedActors() {
         }
     }
     if (dropCurrent) {
-        clearStage();
-        retire(current);
-        current.reset();
-        showProblem(ProblemKind::Internal, "the character cannot be drawn: " + why, State::Attract);
+        abandonShow("the character cannot be drawn: " + why);
     } else if (rebuildAttract && state == State::Attract) {
         setAttractStage();
     }
+}
+
+void Kiosk::Impl::abandonShow(const std::string& why) {
+    // The child's character is not kept for the attract loop: it would fail there too.
+    clearStage();
+    retire(current);
+    current.reset();
+    showProblem(ProblemKind::Internal, why, State::Attract);
 }
 
 void Kiosk::Impl::giveUpStage(const std::string& why) {
@@ -1719,10 +1721,7 @@ void Kiosk::Impl::giveUpStage(const std::string& why) {
         return;
     }
     if (state == State::Show && current) {
-        clearStage();
-        retire(current);
-        current.reset();
-        showProblem(ProblemKind::Internal, "the show cannot be drawn: " + why, State::Attract);
+        abandonShow("the show cannot be drawn: " + why);
         return;
     }
     // The attract loop goes on without characters for a while, then tries them again: the

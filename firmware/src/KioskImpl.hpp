@@ -326,6 +326,7 @@ struct Kiosk::Impl {
     Instant attractRetryAt{};  // an attract stage given up: when its characters come back
     Status drawFallback(const display::Frame& f, const render::RenderTarget& target);
     void giveUpStage(const std::string& why);
+    void abandonShow(const std::string& why);  // its character dropped, the problem picture
     void dropFailedActors();
     FailureStreak drawStreak, stageStreak;
     std::string drawError;                   // the latest refusal, for giveUpStage

@@ -79,34 +79,6 @@ bool finite(const glm::dmat3& t) {
     return true;
 }
 
-// Empty when `t` is a finite, invertible 2D affine transform (bottom row 0 0 1) that keeps a
-// part near its drawing: a shift of at most `maxShift` px and a scale of at most 64.
-std::string checkAffine(const glm::dmat3& t, double maxShift) {
-    if (!finite(t)) {
-        return "is not finite";
-    }
-    if (std::abs(t[2][0]) > maxShift || std::abs(t[2][1]) > maxShift) {
-        return "moves the part more than " + std::to_string(std::lround(maxShift)) +
-               " px (4 drawing sizes)";
-    }
-    for (int c = 0; c < 2; ++c) {
-        for (int r = 0; r < 2; ++r) {
-            if (std::abs(t[c][r]) > 64.0) {
-                return "scales the part more than 64 times";
-            }
-        }
-    }
-    // glm is column-major: t[column][row]; the bottom row is t[0][2], t[1][2], t[2][2].
-    if (std::abs(t[0][2]) > 1e-9 || std::abs(t[1][2]) > 1e-9 || std::abs(t[2][2] - 1.0) > 1e-9) {
-        return "is not affine (its bottom row must be 0 0 1)";
-    }
-    const double det = t[0][0] * t[1][1] - t[1][0] * t[0][1];
-    if (std::abs(det) < 1e-12) {
-        return "is singular";
-    }
-    return {};
-}
-
 std::string segName(std::size_t i, int id) {
     return "segments[" + std::to_string(i) + "] (id " + std::to_string(id) + ")";
 }
@@ -137,6 +109,32 @@ std::optional<Joint> shortBone(const Annotation& a) {
         }
     }
     return std::nullopt;
+}
+
+std::string keyviewProblem(const glm::dmat3& t, double maxShift) {
+    if (!finite(t)) {
+        return "is not finite";
+    }
+    if (std::abs(t[2][0]) > maxShift || std::abs(t[2][1]) > maxShift) {
+        return "moves the part more than " + std::to_string(std::lround(maxShift)) +
+               " px (4 drawing sizes)";
+    }
+    for (int c = 0; c < 2; ++c) {
+        for (int r = 0; r < 2; ++r) {
+            if (std::abs(t[c][r]) > 64.0) {
+                return "scales the part more than 64 times";
+            }
+        }
+    }
+    // glm is column-major: t[column][row]; the bottom row is t[0][2], t[1][2], t[2][2].
+    if (std::abs(t[0][2]) > 1e-9 || std::abs(t[1][2]) > 1e-9 || std::abs(t[2][2] - 1.0) > 1e-9) {
+        return "is not affine (its bottom row must be 0 0 1)";
+    }
+    const double det = t[0][0] * t[1][1] - t[1][0] * t[0][1];
+    if (std::abs(det) < 1e-12) {
+        return "is singular";
+    }
+    return {};
 }
 
 Status validate(const Annotation& a) {
@@ -377,12 +375,12 @@ Status validate(const Annotation& a) {
             }
         }
         if (p.transformLeft) {
-            if (auto e = checkAffine(*p.transformLeft, maxShift); !e.empty()) {
+            if (auto e = keyviewProblem(*p.transformLeft, maxShift); !e.empty()) {
                 return fail(Errc::Corrupt, pn + ": transform_left " + e);
             }
         }
         if (p.transformRight) {
-            if (auto e = checkAffine(*p.transformRight, maxShift); !e.empty()) {
+            if (auto e = keyviewProblem(*p.transformRight, maxShift); !e.empty()) {
                 return fail(Errc::Corrupt, pn + ": transform_right " + e);
             }
         }

@@ -5,6 +5,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
+#include <puppet/annotation/Document.hpp>
 #include <puppet/base/BinaryIO.hpp>
 #include <puppet/rig/Build.hpp>
 #include <puppet/rig/RigFile.hpp>
@@ -53,21 +54,6 @@ tl::unexpected<Error> bad(const std::string& what) {
 
 bool finite(glm::dvec2 v) {
     return std::isfinite(v.x) && std::isfinite(v.y);
-}
-
-// The spec's keyviews are 2D affine transforms: at most 64 times the scale and 4 drawing sizes
-// of shift (annotation::validate allows no more).
-bool keyviewOk(const glm::dmat3& t, double maxShift) {
-    for (int c = 0; c < 2; ++c) {
-        for (int r = 0; r < 2; ++r) {
-            if (std::abs(t[c][r]) > 64.0) {
-                return false;
-            }
-        }
-    }
-    return std::abs(t[2][0]) <= maxShift && std::abs(t[2][1]) <= maxShift &&
-           std::abs(t[0][2]) <= 1e-9 && std::abs(t[1][2]) <= 1e-9 &&
-           std::abs(t[2][2] - 1.0) <= 1e-9;
 }
 
 // A triangulated planar region: triangles all turning the same way, each directed edge used
@@ -184,7 +170,9 @@ Status checkGeometry(const Rig& rig) {
             if (!known(p.enclosingSegment) || !known(p.attachSegment)) {
                 return bad(name + " names a segment the rig does not have");
             }
-            if (!keyviewOk(p.keyLeft, extent) || !keyviewOk(p.keyRight, extent)) {
+            // As an annotation may give them (the builder makes them from one).
+            if (!annotation::keyviewProblem(p.keyLeft, extent).empty() ||
+                !annotation::keyviewProblem(p.keyRight, extent).empty()) {
                 return bad(name + "'s keyview is not an affine transform near its drawing");
             }
         }

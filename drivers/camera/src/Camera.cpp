@@ -65,7 +65,6 @@ Status WaitingCamera::captureStill(StillHandler done) {
 }
 
 void WaitingCamera::look() {
-    ++attempts_;
     std::string why;
     std::unique_ptr<Camera> found;
     try {

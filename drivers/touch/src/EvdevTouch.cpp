@@ -206,7 +206,6 @@ std::string_view WaitingTouchscreen::backendName() const {
 }
 
 void WaitingTouchscreen::look() {
-    ++attempts_;
     std::string why;
     std::unique_ptr<Touchscreen> found;
     try {

@@ -38,6 +38,11 @@ std::optional<Joint> shortBone(const Annotation& a);
 // height). Thin limbs drawn with one pencil line put joints on the line's edge.
 double jointTolerancePx(const cv::Mat1b& figureMask);
 
+// Empty when `t` is a keyview transform a part may have: finite, a 2D affine transform (bottom
+// row 0 0 1), invertible, shifting at most `maxShift` px (4 drawing sizes) and scaling at most
+// 64 times; else what is wrong with it ("scales the part more than 64 times").
+std::string keyviewProblem(const glm::dmat3& t, double maxShift);
+
 // Checks every invariant of spec section 1 (masks binary, image-sized and inside the figure mask,
 // one connected figure, joints inside the mask within jointTolerancePx, segments partitioning
 // their parent, an acyclic hierarchy, mask-less parts with children, unique ids, finite numbers).

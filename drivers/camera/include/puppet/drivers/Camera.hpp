@@ -131,7 +131,6 @@ public:
     void stopPreview() override;
     bool previewWanted() const override { return wantPreview_; }
     Status captureStill(StillHandler done) override;
-    std::uint64_t attempts() const { return attempts_; }
 
 private:
     void look();
@@ -143,7 +142,6 @@ private:
     Timer timer_;
     std::unique_ptr<Camera> inner_;
     bool wantPreview_ = false;
-    std::uint64_t attempts_ = 0;
 };
 
 // No camera: says so on every request.

@@ -6,7 +6,6 @@
 // input_event records, FakeTouchDevice.hpp) through that same code, and null.
 
 #include <chrono>
-#include <cstdint>
 #include <functional>
 #include <memory>
 #include <span>
@@ -86,7 +85,6 @@ public:
 
     std::string_view backendName() const override;
     bool connected() const override { return inner_ && inner_->connected(); }
-    std::uint64_t attempts() const { return attempts_; }
 
 private:
     void look();
@@ -96,7 +94,6 @@ private:
     Duration interval_;
     Timer timer_;
     std::unique_ptr<Touchscreen> inner_;
-    std::uint64_t attempts_ = 0;
 };
 
 // The configured backend, then evdev (if built), then null; every failure is logged and kept.
