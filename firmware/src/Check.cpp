@@ -158,6 +158,7 @@ void Kiosk::Impl::enterCheck(const std::string& why) {
     }
     check.tool = Tool::Joints;
     check.dragJoint = -1;
+    check.dragging = false;
     check.selectedPart = -1;
     check.showWhenRebuilt = false;
     // A rebuild of an earlier visit (or character) still in flight is not this one's.
@@ -296,8 +297,43 @@ void Kiosk::Impl::checkButton(Button b) {
     }
 }
 
+void Kiosk::Impl::commitJointDrag(const std::string& how) {
+    const int j = check.dragJoint;
+    check.dragJoint = -1;
+    if (j < 0 || !current || !current->annotation) {
+        return;
+    }
+    annotation::Annotation e = *current->annotation;
+    const glm::dvec2 d = check.dragTo;
+    e.joints[static_cast<std::size_t>(j)] = d;
+    if (j == index(Joint::Root) || j == index(Joint::Hip)) {
+        // Root and hip are one point of the skeleton.
+        e.joints[static_cast<std::size_t>(index(Joint::Root))] = d;
+        e.joints[static_cast<std::size_t>(index(Joint::Hip))] = d;
+    }
+    applyEdit(std::move(e), "joint " + std::string(kJointNames[static_cast<std::size_t>(j)]) +
+                                " moved to (" + std::to_string(std::lround(d.x)) + ", " +
+                                std::to_string(std::lround(d.y)) + ")" + how);
+}
+
+void Kiosk::Impl::letGoOfHeldDrag(Duration held) {
+    const std::string s =
+        std::to_string(std::chrono::duration_cast<std::chrono::milliseconds>(held).count());
+    check.dragging = false;
+    if (check.dragJoint >= 0) {
+        commitJointDrag(" (held still for " + s + " ms: kept where it is)");
+    } else {
+        note("a touch held still for " + s + " ms was let go");
+    }
+}
+
 void Kiosk::Impl::checkGesture(const drivers::Gesture& g) {
     using K = drivers::GestureKind;
+    if (g.kind == K::DragStart) {
+        check.dragging = true;
+    } else if (g.kind == K::DragEnd || g.kind == K::Cancel) {
+        check.dragging = false;
+    }
     if (!current || !current->annotation) {
         return;
     }
@@ -394,19 +430,8 @@ void Kiosk::Impl::checkGesture(const drivers::Gesture& g) {
             if ((g.kind == K::DragStart || g.kind == K::DragMove) && check.dragJoint >= 0) {
                 check.dragTo = d;
             } else if (g.kind == K::DragEnd && check.dragJoint >= 0) {
-                annotation::Annotation e = a;
-                const int j = check.dragJoint;
-                e.joints[static_cast<std::size_t>(j)] = d;
-                if (j == index(Joint::Root) || j == index(Joint::Hip)) {
-                    // Root and hip are one point of the skeleton.
-                    e.joints[static_cast<std::size_t>(index(Joint::Root))] = d;
-                    e.joints[static_cast<std::size_t>(index(Joint::Hip))] = d;
-                }
-                check.dragJoint = -1;
-                applyEdit(std::move(e), "joint " +
-                                            std::string(kJointNames[static_cast<std::size_t>(j)]) +
-                                            " moved to (" + std::to_string(std::lround(d.x)) +
-                                            ", " + std::to_string(std::lround(d.y)) + ")");
+                check.dragTo = d;
+                commitJointDrag("");
             } else if (g.kind == K::Cancel) {
                 check.dragJoint = -1;
             }
@@ -717,7 +742,9 @@ void Kiosk::Impl::drawCheck(float w, float h) {
         const double idle =
             std::chrono::duration<double, std::milli>(now() - std::max(lastInput, stateSince))
                 .count();
-        drawCountdown(bc, 52 * u, 1.0 - idle / opt.board.kiosk.checkTimeoutMs);
+        // A drag under way holds the screen: the ring stays full.
+        drawCountdown(bc, 52 * u,
+                      check.dragging ? 1.0 : 1.0 - idle / opt.board.kiosk.checkTimeoutMs);
     }
 }
 

@@ -600,7 +600,8 @@ void Kiosk::Impl::runScriptEvent(const ScriptEvent& e) {
                         t->frame();
                     });
                 }
-                later(at + milliseconds(30 * kSteps + 30), [t] {
+                const auto hold = milliseconds(n.size() > 4 ? static_cast<std::int64_t>(n[4]) : 0);
+                later(at + milliseconds(30 * kSteps + 30) + hold, [t] {
                     t->up(0);
                     t->frame();
                 });
@@ -806,10 +807,17 @@ void Kiosk::Impl::tick() {
                 dropRebuild("the corrected rig took longer than " +
                             std::to_string(k.understandTimeoutMs) + " ms");
             }
-            // Every touch and press counts as input (a drag's moves too): no drag holds it open.
-            if (!check.rebuilding &&
-                since(std::max(lastInput, stateSince)) >= milliseconds(k.checkTimeoutMs)) {
-                startShow();
+            // Every touch and press counts as input (a drag's moves too). A drag under way
+            // waits for its finger, then its correction is built before the show.
+            if (!check.rebuilding) {
+                const Duration still = since(std::max(lastInput, stateSince));
+                if (check.dragging) {
+                    if (still >= kHeldDragLimit) {
+                        letGoOfHeldDrag(still);
+                    }
+                } else if (still >= milliseconds(k.checkTimeoutMs)) {
+                    startShow();
+                }
             }
             break;
         case State::Show: {

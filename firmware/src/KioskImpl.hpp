@@ -72,6 +72,7 @@ struct CheckState {
     Tool tool = Tool::Joints;
     int dragJoint = -1;                       // joint being dragged
     glm::dvec2 dragTo{0.0};                   // where it is now, drawing px
+    bool dragging = false;                    // a drag (any tool) has started and not ended
     int selectedPart = -1;                    // index into annotation.parts
     std::deque<annotation::Annotation> undo;  // older versions, newest last
     std::uint64_t edits = 0;                  // corrections made
@@ -177,6 +178,10 @@ struct Kiosk::Impl {
     void checkGesture(const drivers::Gesture& g);
     void checkButton(Button b);
     bool applyEdit(annotation::Annotation edited, const std::string& what);
+    // The dragged joint goes where the finger is (check.dragTo); `how` ends the log line.
+    void commitJointDrag(const std::string& how);
+    // A drag held still for kHeldDragLimit: its joint is kept where it is, the screen goes on.
+    void letGoOfHeldDrag(Duration held);
     void rebuild();
     // A rebuild in flight will not be waited for: the character's annotation goes back to the
     // one its rig was built from (a correction not in the rig would be saved without it).
@@ -198,6 +203,10 @@ struct Kiosk::Impl {
     // The armed clear tile held (or play held on it) by a press that began at `pressedAt`.
     bool staffClearHeld(Instant pressedAt);
     static constexpr Duration kClearArm = std::chrono::seconds(5);
+    // A finger on the check screen holds it open (nothing is taken from under it), up to this
+    // long without moving: a contact that stays (a drop of water, a faulty panel) or a child
+    // who wandered off mid-drag does not hold the kiosk.
+    static constexpr Duration kHeldDragLimit = std::chrono::seconds(30);
     std::array<Rect, 6> staffTiles() const;
     void renderStaffText();
     void clearGallery();

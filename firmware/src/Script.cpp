@@ -112,8 +112,8 @@ Result<Script> parseScript(std::string_view text, const std::filesystem::path& b
                 want = 5;
                 usage = "touch tap X Y";
             } else if (act == "drag") {
-                want = 7;
-                usage = "touch drag X1 Y1 X2 Y2";
+                want = w.size() == 8 ? 8 : 7;  // an optional hold at the end, before the lift
+                usage = "touch drag X1 Y1 X2 Y2 [HOLD_MS]";
             } else if (act == "hold") {
                 want = 6;
                 usage = "touch hold X Y MS";

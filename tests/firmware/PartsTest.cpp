@@ -40,6 +40,7 @@ TEST(Script, ParsesEveryAction) {
 1600 button play release
 2000 touch tap 400 240
 2100 touch drag 10 20 300 40
+2150 touch drag 10 20 300 40 9000
 2200 touch hold 5 5 3500
 3000 power cut
 3001 power cut 4
@@ -47,7 +48,7 @@ TEST(Script, ParsesEveryAction) {
 )",
                          "/base");
     ASSERT_TRUE(s) << s.error().message;
-    ASSERT_EQ(s->events.size(), 12u);
+    ASSERT_EQ(s->events.size(), 13u);
     EXPECT_EQ(s->events[0].device, ScriptDevice::Camera);
     EXPECT_EQ(s->events[0].action, "show");
     EXPECT_EQ(s->events[0].name, "/base/photos/char 4.png");
@@ -57,10 +58,11 @@ TEST(Script, ParsesEveryAction) {
     EXPECT_EQ(s->events[4].atMs, 1500);
     EXPECT_EQ(s->events[6].numbers, (std::vector<double>{400, 240}));
     EXPECT_EQ(s->events[7].numbers, (std::vector<double>{10, 20, 300, 40}));
-    EXPECT_EQ(s->events[8].action, "hold");
-    EXPECT_TRUE(s->events[9].numbers.empty());
-    EXPECT_EQ(s->events[10].numbers, std::vector<double>{4});
-    EXPECT_EQ(s->events[11].device, ScriptDevice::Quit);
+    EXPECT_EQ(s->events[8].numbers, (std::vector<double>{10, 20, 300, 40, 9000}));
+    EXPECT_EQ(s->events[9].action, "hold");
+    EXPECT_TRUE(s->events[10].numbers.empty());
+    EXPECT_EQ(s->events[11].numbers, std::vector<double>{4});
+    EXPECT_EQ(s->events[12].device, ScriptDevice::Quit);
     EXPECT_EQ(s->endMs(), 20000);
     EXPECT_EQ(s->events[5].line, 7);
 }
@@ -96,6 +98,8 @@ INSTANTIATE_TEST_SUITE_P(
                       BadLine{"0 touch tap 1", "touch tap X Y"},
                       BadLine{"0 touch tap 1 y", "\"y\" is not a number"},
                       BadLine{"0 touch tap -1 2", "must not be negative"},
+                      BadLine{"0 touch drag 1 2 3", "touch drag X1 Y1 X2 Y2 [HOLD_MS]"},
+                      BadLine{"0 touch drag 1 2 3 4 5 6", "touch drag X1 Y1 X2 Y2 [HOLD_MS]"},
                       BadLine{"0 touch swipe 1 2", "touch action \"swipe\""},
                       BadLine{"0 power off", "power cut [N]"},
                       BadLine{"0 quit now", "\"quit\" takes no arguments"},

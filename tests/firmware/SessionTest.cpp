@@ -653,6 +653,53 @@ TEST(KioskSession, AJointHeldAndLetGoOnTheCheckScreenDoesNotHoldTheKiosk) {
     EXPECT_LT(show->tMs, 5900 + 8000 + 3000) << "within the check timeout of the last touch";
 }
 
+// The torso edit's drag with the finger held still at its end for `holdMs` before it lifts.
+std::string heldDrag(const TorsoEdit& e, int holdMs) {
+    return e.drag.substr(0, e.drag.size() - 1) + " " + std::to_string(holdMs) + "\n";
+}
+
+TEST(KioskSession, AJointHeldPastTheCheckTimeoutIsTakenWhenTheFingerLifts) {
+    // A child drags the torso and keeps the finger on it, looking, for longer than the check
+    // screen's timeout: the show must not start from under the finger and lose the correction.
+    ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
+    const auto dir = freshDir("held-drag");
+    const TorsoEdit e = torsoEdit(dir / "probe", 6000);
+    ASSERT_FALSE(e.drag.empty()) << e.probe.dump();
+    const Session s =
+        runSession(e.start + heldDrag(e, 12000) + "32000 quit\n", dir / "edit", framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* moved = s.find("check", "correction: joint torso moved");
+    ASSERT_NE(moved, nullptr) << s.dump();
+    EXPECT_GE(moved->tMs, 6000 + 12000) << "taken when the finger lifted";
+    EXPECT_EQ(moved->detail.find("held still"), std::string::npos) << moved->detail;
+    const KioskEvent* check = s.find("check", "helper: long press on play");
+    ASSERT_NE(check, nullptr) << s.dump();
+    const KioskEvent* show = s.find("show", "first frame", s.indexOf(check));
+    ASSERT_NE(show, nullptr) << s.dump();
+    EXPECT_GT(s.indexOf(show), s.indexOf(moved)) << "a show began under the finger:\n" << s.dump();
+    EXPECT_GE(show->tMs, 6000 + 12000 + 8000 - 100) << "the check timeout counts from the lift";
+}
+
+TEST(KioskSession, AJointHeldStillForHalfAMinuteIsKeptAndTheShowGoesOn) {
+    // A contact that stays on the glass (a drop of water, a faulty panel, a child who left
+    // mid-drag) holds the check screen 30 s at most: the joint stays where it was held.
+    ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
+    const auto dir = freshDir("stuck-drag");
+    const TorsoEdit e = torsoEdit(dir / "probe", 6000);
+    ASSERT_FALSE(e.drag.empty()) << e.probe.dump();
+    const Session s =
+        runSession(e.start + heldDrag(e, 120000) + "60000 quit\n", dir / "edit", framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const KioskEvent* moved = s.find("check", "held still for");
+    ASSERT_NE(moved, nullptr) << s.dump();
+    EXPECT_NE(moved->detail.find("correction: joint torso moved"), std::string::npos)
+        << moved->detail;
+    EXPECT_GE(moved->tMs, 6000 + 30000);
+    EXPECT_LT(moved->tMs, 6000 + 30000 + 1000);
+    const KioskEvent* show = s.find("show", "first frame", s.indexOf(moved));
+    ASSERT_NE(show, nullptr) << "stuck on the check screen:\n" << s.dump();
+}
+
 TEST(KioskSession, ACorrectionLeftForTheStaffScreenIsSaved) {
     // A helper corrects the figure on the check screen, then opens the staff screen instead of
     // playing: the correction goes into the child's gallery entry all the same.

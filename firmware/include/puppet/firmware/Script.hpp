@@ -7,7 +7,7 @@
 //   <ms> camera unplug | plug     the camera goes away / comes back
 //   <ms> button NAME press|release
 //   <ms> touch tap X Y            display px of the logical screen
-//   <ms> touch drag X1 Y1 X2 Y2
+//   <ms> touch drag X1 Y1 X2 Y2 [HOLD_MS]   the finger held still at X2 Y2 before it lifts
 //   <ms> touch hold X Y MS        a finger held still for MS milliseconds (long press)
 //   <ms> display fail | ok        every frame fails to begin (DRM master lost) / works again
 //   <ms> power cut [N]            the power goes: the process dies at once (with N: after N more
