@@ -77,43 +77,6 @@ constexpr auto kStaffHold = std::chrono::seconds(3);
 constexpr auto kCaptureTimeout = std::chrono::seconds(8);
 constexpr auto kStaffTimeout = std::chrono::minutes(2);
 
-// Which problem picture a failed understanding shows, from its error (issue 4's reasons).
-ProblemKind classify(const Error& e) {
-    std::string m = e.message;
-    std::transform(m.begin(), m.end(), m.begin(), [](unsigned char c) { return std::tolower(c); });
-    auto has = [&](const char* w) {
-        return m.find(w) != std::string::npos;
-    };
-    if (has("dark")) {
-        return ProblemKind::TooDark;
-    }
-    if (has("blur") || has("sharp") || has("focus")) {
-        return ProblemKind::Blurred;
-    }
-    if (has("two figures") || has("several figures") || has("more than one")) {
-        return ProblemKind::TwoFigures;
-    }
-    if (has("cut off") || has("cut by") || has("edge of the")) {
-        return ProblemKind::CutOff;
-    }
-    if (has("no page") || has("no paper")) {
-        return ProblemKind::NoPage;
-    }
-    if (has("biped") || has("legs") || has("arms")) {
-        return ProblemKind::NotBiped;
-    }
-    if (e.code == Errc::NoFigure) {
-        return ProblemKind::NoFigure;
-    }
-    if (e.code == Errc::BadImage) {
-        return ProblemKind::NoPage;
-    }
-    if (e.code == Errc::DeviceError) {
-        return ProblemKind::CameraGone;
-    }
-    return ProblemKind::Internal;
-}
-
 std::string wallClockName() {
     const std::time_t t = std::time(nullptr);
     tm parts{};
@@ -975,7 +938,7 @@ void Kiosk::Impl::onUnderstood(std::uint64_t serial, Result<std::shared_ptr<Char
         return;
     }
     if (!r) {
-        showProblem(classify(r.error()), r.error().message + " (" + detail + ")", State::Scan);
+        showProblem(problemFor(r.error()), r.error().message + " (" + detail + ")", State::Scan);
         return;
     }
     // The previous child's character (a new sheet came during its show) joins the attract

@@ -515,6 +515,29 @@ cv::Mat4b cardToPicture(const cv::Mat3b& big, int w, int h) {
 
 }  // namespace
 
+ProblemKind problemFor(const Error& e) {
+    switch (e.refusal) {
+        case Refusal::TooDark:
+            return ProblemKind::TooDark;
+        case Refusal::Blurred:
+            return ProblemKind::Blurred;
+        case Refusal::NoPage:
+            return ProblemKind::NoPage;
+        case Refusal::None:
+            break;
+    }
+    switch (e.code) {
+        case Errc::NoFigure:
+            return ProblemKind::NoFigure;
+        case Errc::BadImage:
+            return ProblemKind::NoPage;
+        case Errc::DeviceError:
+            return ProblemKind::CameraGone;
+        default:
+            return ProblemKind::Internal;
+    }
+}
+
 std::string_view name(ProblemKind kind) {
     switch (kind) {
         case ProblemKind::NoFigure:

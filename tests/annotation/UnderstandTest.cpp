@@ -285,6 +285,51 @@ TEST(Understand, RefusalsSayWhy) {
     }
 }
 
+TEST(Understand, ACrookedSheetRunningOutOfTheFrameKeepsTheChildsFigure) {
+    // The sheet askew on a dark table, its bottom out of the photo: no outline, so the paper is
+    // the sheet's region grown a little. The growth once took in a band of table whose dark edge
+    // became the "figure" (the whole sheet's side), and the child's drawing a second figure.
+    cv::Mat3b page = testing::blankPage({1200, 1640}, {235, 240, 240});
+    FigureSpec f;
+    f.top = {600, 500};
+    f.height = 700;
+    f.stroke = 6;
+    const auto truth = testing::drawFigure(page, f);
+    const std::array<cv::Point2f, 4> from = {cv::Point2f(0, 0), cv::Point2f(1200, 0),
+                                             cv::Point2f(1200, 1640), cv::Point2f(0, 1640)};
+    const std::array<cv::Point2f, 4> to = {cv::Point2f(310, 470), cv::Point2f(1545, 340),
+                                           cv::Point2f(1720, 2030), cv::Point2f(485, 2160)};
+    const cv::Mat pageToPhoto = cv::getPerspectiveTransform(from.data(), to.data());
+    cv::Mat3b photo(1800, 2040, cv::Vec3b(45, 55, 69));
+    cv::warpPerspective(page, photo, pageToPhoto, photo.size(), cv::INTER_LINEAR,
+                        cv::BORDER_TRANSPARENT);
+    auto u = understand(photo);
+    ASSERT_TRUE(u) << u.error().message;
+    EXPECT_EQ(u->pageKind, image::PageKind::Cropped);
+    cv::Mat1b want;
+    cv::warpPerspective(truth.mask, want, pageToPhoto, photo.size(), cv::INTER_NEAREST);
+    const cv::Mat1b got = maskInImage(u->annotation, photo.size());
+    EXPECT_GT(image::iou(got, want), 0.8)
+        << cv::boundingRect(got) << " vs " << cv::boundingRect(want);
+}
+
+TEST(Understand, ATexturedSurfaceIsNotAFigure) {
+    // Grey card or a textured table filling the photo (blotches of 13 grey levels): they join
+    // into one "figure" covering the frame. Refused as no figure.
+    cv::Mat1f grain(900, 1200);
+    cv::randn(grain, 0.0, 1.0);
+    cv::GaussianBlur(grain, grain, {0, 0}, 3.0);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(grain, mean, sd);
+    cv::Mat1b grey;
+    grain.convertTo(grey, CV_8U, 13.0 / sd[0], 200.0 - 13.0 * mean[0] / sd[0]);
+    cv::Mat3b card;
+    cv::cvtColor(grey, card, cv::COLOR_GRAY2BGR);
+    auto t = understand(card);
+    ASSERT_FALSE(t) << "a figure " << cv::boundingRect(maskInImage(t->annotation, card.size()));
+    EXPECT_EQ(t.error().code, Errc::NoFigure) << t.error().message;
+}
+
 // --- the predecessor's characters ------------------------------------------------------------
 
 std::map<std::string, cv::Point2d> joints(const std::filesystem::path& cfg) {

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <puppet/annotation/Understand.hpp>
 #include <puppet/drivers/MemoryFileSystem.hpp>
 #include <puppet/firmware/Devices.hpp>
 #include <puppet/firmware/EventLog.hpp>
@@ -22,6 +23,8 @@
 #include <puppet/firmware/Worker.hpp>
 #include <puppet/scene/DrawList.hpp>
 #include <puppet/testing/Allocations.hpp>
+
+#include "../image/Synthetic.hpp"
 
 namespace puppet::firmware {
 namespace {
@@ -267,6 +270,37 @@ TEST(Worker, AJobThatThrowsTellsItsWaiter) {
 }
 
 // --- pictures and painter ------------------------------------------------------------------------
+
+TEST(Pictures, ARefusedPhotoGetsThePictureOfWhatWouldFixIt) {
+    // Real refusals of the understanding, each to the picture that tells the child what to do.
+    // A figure too small once showed "more light": its message asks for "a darker pen".
+    auto problem = [](const cv::Mat3b& photo) {
+        auto u = annotation::understand(photo);
+        EXPECT_FALSE(u);
+        return u ? ProblemKind::Count : problemFor(u.error());
+    };
+    cv::Mat3b small = puppet::testing::blankPage({900, 1200});
+    puppet::testing::FigureSpec f;
+    f.top = {450, 500};
+    f.height = 60;
+    f.stroke = 2;
+    puppet::testing::drawFigure(small, f);
+    EXPECT_EQ(problem(small), ProblemKind::NoFigure);
+    EXPECT_EQ(problem(puppet::testing::blankPage({900, 1200})), ProblemKind::NoFigure);
+    EXPECT_EQ(problem(puppet::testing::blankPage({900, 1200}, {18, 18, 18})), ProblemKind::TooDark);
+    cv::Mat3b page = puppet::testing::blankPage({900, 1200});
+    puppet::testing::drawFigure(page, puppet::testing::FigureSpec{});
+    cv::Mat3b blurred;
+    cv::GaussianBlur(page, blurred, {0, 0}, 9.0);
+    EXPECT_EQ(problem(blurred), ProblemKind::Blurred);
+    EXPECT_EQ(problem(cv::Mat3b(900, 1200, cv::Vec3b(20, 90, 200))), ProblemKind::NoPage);
+    // By the refusal or the code, whatever the words say.
+    EXPECT_EQ(problemFor(Error{Errc::NoFigure, "too faint: use a darker pen"}),
+              ProblemKind::NoFigure);
+    EXPECT_EQ(problemFor(Error{Errc::BadImage, "x", Refusal::Blurred}), ProblemKind::Blurred);
+    EXPECT_EQ(problemFor(Error{Errc::DeviceError, "the camera is dark"}), ProblemKind::CameraGone);
+    EXPECT_EQ(problemFor(Error{Errc::Internal, "blurred"}), ProblemKind::Internal);
+}
 
 TEST(Pictures, EveryIconAndProblemIsDrawn) {
     PictureBook book(64, 240, 160);

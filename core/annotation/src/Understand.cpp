@@ -66,8 +66,8 @@ Result<Understanding> understandImage(const cv::Mat3b& image, const UnderstandOp
     image::PaperLight light;
     const cv::Mat3b norm = image::normalizeLighting(work, paper, &light);
     if (light.paperLuma < 45.0) {
-        return fail(Errc::BadImage,
-                    "the photo is too dark: the paper can hardly be seen (more light)");
+        return refuse(Refusal::TooDark,
+                      "the photo is too dark: the paper can hardly be seen (more light)");
     }
     if (light.paperLuma < 90.0) {
         u.warnings.push_back("dark photo: the paper is dim");
@@ -83,7 +83,8 @@ Result<Understanding> understandImage(const cv::Mat3b& image, const UnderstandOp
     }
     const image::Sharpness sharp = image::measureSharpness(norm, fig->ink);
     if (sharp.edgeWidthPx > image::kBlurredEdgeWidth) {
-        return fail(Errc::BadImage, "the photo is blurred: hold the camera still and let it focus");
+        return refuse(Refusal::Blurred,
+                      "the photo is blurred: hold the camera still and let it focus");
     }
     if (sharp.edgeWidthPx > image::kSoftEdgeWidth) {
         u.warnings.push_back("soft photo: the lines are slightly blurred");
@@ -202,9 +203,9 @@ Result<Understanding> understand(const cv::Mat3b& image, const UnderstandOptions
     const int shortSide = std::min(image.cols, image.rows);
     const int longSide = std::max(image.cols, image.rows);
     if (shortSide < kMinSide || longSide > kMaxAspect * shortSide) {
-        return fail(Errc::BadImage, "the photo is " + std::to_string(image.cols) + "x" +
-                                        std::to_string(image.rows) +
-                                        " px: too small or too narrow to show a page");
+        return refuse(Refusal::NoPage, "the photo is " + std::to_string(image.cols) + "x" +
+                                           std::to_string(image.rows) +
+                                           " px: too small or too narrow to show a page");
     }
     // What a library can still throw (OpenCV on an image it cannot take, memory) is an answer
     // too: the kiosk shows a picture, the command line a message.

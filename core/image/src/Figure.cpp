@@ -202,6 +202,36 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
     }
     fig.mask = mask;
     fig.box = cv::boundingRect(mask);
+    {
+        cv::Mat1b near;
+        const int r = std::max(3, side / 50);
+        cv::dilate(mask, near,
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+        const cv::Mat1b around = valid.empty() ? eval(~near) : eval(valid & ~near);
+        const int aroundPixels = cv::countNonZero(around);
+        fig.inkAround =
+            aroundPixels ? cv::countNonZero(eval(ink & around)) / static_cast<double>(aroundPixels)
+                         : 0.0;
+        const cv::Rect& b = fig.box;
+        const int edges = (b.x <= 1) + (b.y <= 1) + (b.x + b.width >= size.width - 1) +
+                          (b.y + b.height >= size.height - 1);
+        const double cover = cv::countNonZero(valid.empty() ? mask : eval(mask & valid)) /
+                             static_cast<double>(paperPixels);
+        if (edges >= 3 && cover > o.maxPaperCover) {
+            return fail(Errc::NoFigure,
+                        "this looks like a textured surface, not a drawing on a page: one mark "
+                        "covers " +
+                            std::to_string(static_cast<int>(std::lround(cover * 100))) +
+                            "% of the paper and reaches " + std::to_string(edges) +
+                            " of its edges");
+        }
+        if (fig.inkAround > o.maxInkAround) {
+            return fail(Errc::NoFigure,
+                        "this looks like a textured surface, not a drawing on a page: " +
+                            std::to_string(static_cast<int>(std::lround(fig.inkAround * 100))) +
+                            "% of the paper around the marks is marked too");
+        }
+    }
     if (std::max(fig.box.width, fig.box.height) < o.minFigureFraction * side) {
         return fail(Errc::NoFigure,
                     "only small marks were found: the drawing is too small or too faint (draw "

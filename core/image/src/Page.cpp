@@ -404,7 +404,7 @@ Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const Page
         }
     }
     if (p95 < 40) {
-        return fail(Errc::BadImage, "the photo is too dark: no paper can be seen (more light)");
+        return refuse(Refusal::TooDark, "the photo is too dark: no paper can be seen (more light)");
     }
     const int side = std::max(small.cols, small.rows);
     // The background is what is not paper-like, wide (an opening of 3% of the frame removes ink
@@ -437,9 +437,9 @@ Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const Page
     const double frame = static_cast<double>(small.total());
     const double areaFrac = cv::countNonZero(comp) / frame;
     if (areaFrac < 0.15) {
-        return fail(Errc::BadImage,
-                    "no page: no sheet of paper found (nothing bright and colourless covers 15% "
-                    "of the frame)");
+        return refuse(Refusal::NoPage,
+                      "no page: no sheet of paper found (nothing bright and colourless covers 15% "
+                      "of the frame)");
     }
     {
         // Paper is colourless: a median chroma above 20 (8-bit Lab units) is a coloured surface
@@ -455,9 +455,9 @@ Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const Page
         }
         std::nth_element(c.begin(), c.begin() + static_cast<std::ptrdiff_t>(c.size() / 2), c.end());
         if (c[c.size() / 2] > 20) {
-            return fail(Errc::BadImage,
-                        "no page: the brightest region is too colourful to be a sheet of paper "
-                        "(noise, a coloured surface or a photo without paper)");
+            return refuse(Refusal::NoPage,
+                          "no page: the brightest region is too colourful to be a sheet of paper "
+                          "(noise, a coloured surface or a photo without paper)");
         }
     }
 
@@ -521,14 +521,20 @@ Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const Page
     // Paper: the region's convex hull (a sheet is convex: a coloured-in figure reaching the
     // frame's edge stays on it, a table beside the sheet does not), grown by 3% of the frame so
     // that ink at its edge stays in (analysis resolution, cropped to the page).
-    cv::Mat1b grown(comp.size(), std::uint8_t{0});
+    cv::Mat1b hull(comp.size(), std::uint8_t{0});
     {
-        std::vector<cv::Point> hull;
-        cv::convexHull(contour, hull);
-        cv::fillConvexPoly(grown, hull, 255);
+        std::vector<cv::Point> points;
+        cv::convexHull(contour, points);
+        cv::fillConvexPoly(hull, points, 255);
     }
     const int kg = std::max(3, side * 3 / 100) | 1;
-    cv::dilate(grown, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {kg, kg}));
+    cv::Mat1b grown;
+    cv::dilate(hull, grown, cv::getStructuringElement(cv::MORPH_ELLIPSE, {kg, kg}));
+    // The growth never takes in the surround: a sheet lying askew and running out of the frame
+    // had a band of table along its edges, and that band's dark edge outscored the child's
+    // drawing as the "figure".
+    grown.setTo(0, background);
+    grown |= hull;
     page.paper = grown(box).clone();
     return page;
 }

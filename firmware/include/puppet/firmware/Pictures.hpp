@@ -14,6 +14,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <puppet/base/Result.hpp>
 #include <puppet/scene/DrawList.hpp>
 
 namespace puppet::firmware {
@@ -62,6 +63,10 @@ enum class ProblemKind : std::uint8_t {
     Count
 };
 std::string_view name(ProblemKind kind);
+
+// The picture for a drawing or photo that could not be used: by the error's refusal, else by its
+// code (never by the words of its message).
+ProblemKind problemFor(const Error& e);
 
 class PictureBook {
 public:

@@ -2,6 +2,7 @@
 
 // Per-frame and per-drawing code does not throw: it returns a Result the caller must look at.
 
+#include <cstdint>
 #include <string>
 #include <utility>
 
@@ -23,9 +24,20 @@ enum class Errc {
     Internal,         // a bug: an invariant of our own code
 };
 
+// Why a photo was refused, in terms of what the person at the camera can change (the kiosk
+// picks its picture by it; the message is for people who read). A refused drawing is
+// Errc::NoFigure and needs no more than that.
+enum class Refusal : std::uint8_t {
+    None,
+    TooDark,  // more light
+    Blurred,  // hold still, let the camera focus
+    NoPage,   // lay a sheet of paper under the camera
+};
+
 struct Error {
     Errc code = Errc::Internal;
     std::string message;
+    Refusal refusal = Refusal::None;
 };
 
 template <class T>
@@ -36,6 +48,11 @@ using Status = tl::expected<void, Error>;
 
 inline tl::unexpected<Error> fail(Errc code, std::string message) {
     return tl::unexpected<Error>(Error{code, std::move(message)});
+}
+
+// A photo refused for `why` (Errc::BadImage).
+inline tl::unexpected<Error> refuse(Refusal why, std::string message) {
+    return tl::unexpected<Error>(Error{Errc::BadImage, std::move(message), why});
 }
 
 const char* name(Errc code);

@@ -28,6 +28,11 @@ struct FigureOptions {
     double secondFigureScore = 0.5;    // another mark scoring this much of the figure's: two
     double maxSpeckFraction = 0.5;     // more of the ink in specks than this: noise
     int speckAreaPx = 6;               // an ink piece this small (raw threshold) is a speck
+    // The surface itself (grey card, a textured table, noise), not a drawing on it: a "figure"
+    // covering this much of the paper and reaching three of its edges, or this much ink on the
+    // paper around the figure (real pages: at most 0.13, on photos of drawings with shading).
+    double maxPaperCover = 0.9;
+    double maxInkAround = 0.2;
 };
 
 struct Figure {
@@ -36,6 +41,7 @@ struct Figure {
     cv::Rect box;               // the mask's bounding box
     int marks = 0;              // how many separate marks were considered
     double inkFraction = 0.0;   // ink pixels / paper pixels
+    double inkAround = 0.0;     // the same on the paper more than 2% of the side from the figure
     int loops = 0;              // small closed loops in the figure's ink (scribble measure)
     bool secondFigure = false;  // another mark scored nearly as high (two figures?)
     bool leavesPaper = false;   // the figure runs up to the paper's edge (cut off by it?)
@@ -44,7 +50,7 @@ struct Figure {
 // `page`: lighting-normalized BGR; `paper` (optional): 255 where the sheet is.
 // Errors: Errc::NoFigure with a reason for people ("the page is blank", "this looks like
 // noise", "this looks like speckle", "this looks like a line", "this looks like a scribble",
-// "the marks are too small to be a figure").
+// "the marks are too small to be a figure", "this looks like a textured surface").
 Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper = {},
                              const FigureOptions& options = {});
 
