@@ -538,6 +538,66 @@ ProblemKind problemFor(const Error& e) {
     }
 }
 
+std::string_view name(Icon icon) {
+    switch (icon) {
+        case Icon::White:
+            return "white";
+        case Icon::Disc:
+            return "disc";
+        case Icon::Ring:
+            return "ring";
+        case Icon::Play:
+            return "play";
+        case Icon::Next:
+            return "next";
+        case Icon::Turn:
+            return "turn";
+        case Icon::Camera:
+            return "camera";
+        case Icon::Sheet:
+            return "sheet";
+        case Icon::Hand:
+            return "hand";
+        case Icon::Check:
+            return "check";
+        case Icon::Cross:
+            return "cross";
+        case Icon::Scissors:
+            return "scissors";
+        case Icon::Foot:
+            return "foot";
+        case Icon::Eye:
+            return "eye";
+        case Icon::ArrowLeft:
+            return "arrow_left";
+        case Icon::ArrowRight:
+            return "arrow_right";
+        case Icon::Undo:
+            return "undo";
+        case Icon::Trash:
+            return "trash";
+        case Icon::Crosshair:
+            return "crosshair";
+        case Icon::Frame:
+            return "frame";
+        case Icon::Lines:
+            return "lines";
+        case Icon::Back:
+            return "back";
+        case Icon::Film:
+            return "film";
+        case Icon::Star:
+            return "star";
+        case Icon::Gear:
+            return "gear";
+        case Icon::Figure:
+            return "figure";
+        case Icon::Count:
+            break;
+    }
+    return "unknown";
+}
+
 std::string_view name(ProblemKind kind) {
     switch (kind) {
         case ProblemKind::NoFigure:

@@ -37,15 +37,36 @@ std::filesystem::path defaultBoard() {
 int writePictures(const std::filesystem::path& dir) {
     std::error_code ec;
     std::filesystem::create_directories(dir, ec);
+    if (!std::filesystem::is_directory(dir)) {
+        std::fprintf(stderr, "puppet-kiosk --pictures: cannot make the folder %s%s%s\n",
+                     dir.c_str(), ec ? ": " : "", ec ? ec.message().c_str() : "");
+        return 1;
+    }
     PictureBook book;
+    const auto write = [&](const std::string& file, const cv::Mat& image) {
+        const auto path = dir / file;
+        bool ok = false;
+        try {
+            ok = cv::imwrite(path.string(), image);
+        } catch (const cv::Exception& e) {
+            std::fprintf(stderr, "%s\n", e.what());
+        }
+        if (!ok) {
+            std::fprintf(stderr, "puppet-kiosk --pictures: cannot write %s\n", path.c_str());
+        }
+        return ok;
+    };
     for (int i = 0; i < static_cast<int>(Icon::Count); ++i) {
-        cv::imwrite((dir / ("icon-" + std::to_string(i) + ".png")).string(),
-                    book.iconImage(static_cast<Icon>(i)));
+        const auto icon = static_cast<Icon>(i);
+        if (!write("icon-" + std::string(name(icon)) + ".png", book.iconImage(icon))) {
+            return 1;
+        }
     }
     for (int i = 0; i < static_cast<int>(ProblemKind::Count); ++i) {
         const auto k = static_cast<ProblemKind>(i);
-        cv::imwrite((dir / ("problem-" + std::string(name(k)) + ".png")).string(),
-                    book.problemImage(k));
+        if (!write("problem-" + std::string(name(k)) + ".png", book.problemImage(k))) {
+            return 1;
+        }
     }
     std::printf("wrote the kiosk's pictures to %s\n", dir.c_str());
     return 0;

@@ -231,6 +231,12 @@ const Breakage kBreakages[] = {
     {"SegmentNegativeId", [](Annotation& a) { head(a).id = -4; }, "ids must be 0 to 32767"},
     {"SegmentMissingParent", [](Annotation& a) { body(a).parent = 7; },
      "segments[1] (id 2): parent segment 7 does not exist"},
+    {"SegmentMissingGrandparent",  // met first on the walk up from segments[0]
+     [](Annotation& a) {
+         head(a).parent = 2;
+         body(a).parent = 7;
+     },
+     "segments[1] (id 2): parent segment 7 does not exist"},
     {"SegmentCycle",
      [](Annotation& a) {
          head(a).parent = 2;

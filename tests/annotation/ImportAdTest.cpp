@@ -178,6 +178,36 @@ TEST(ImportAd, CuesOnRequest) {
     EXPECT_TRUE(validate(*withCues));
 }
 
+TEST(ImportAd, CuesOnADrawingTwoPixelsHigh) {
+    // The cue finder's threshold neighbourhood shrank to one pixel and OpenCV threw.
+    const auto dir = std::filesystem::temp_directory_path() / "puppet-importad-thin";
+    std::filesystem::create_directories(dir);
+    ASSERT_TRUE(
+        cv::imwrite((dir / "texture.png").string(), cv::Mat3b(2, 60, cv::Vec3b(200, 200, 200))));
+    ASSERT_TRUE(cv::imwrite((dir / "mask.png").string(), cv::Mat1b(2, 60, std::uint8_t{255})));
+    {
+        std::ofstream cfg(dir / "char_cfg.yaml");
+        cfg << "width: 60\nheight: 2\nskeleton:\n";
+        const char* names[] = {"root",           "hip",         "torso",      "neck",
+                               "right_shoulder", "right_elbow", "right_hand", "left_shoulder",
+                               "left_elbow",     "left_hand",   "right_hip",  "right_knee",
+                               "right_foot",     "left_hip",    "left_knee",  "left_foot"};
+        int x = 2;
+        for (const char* n : names) {
+            cfg << "  - name: " << n << "\n    loc: [" << x << ", " << (x / 3) % 2 << "]\n";
+            x += 3;
+        }
+    }
+    ImportOptions o;
+    o.findCues = true;
+    ImportNotes notes;
+    const auto a = importAnimatedDrawings(dir, &notes, o);  // an answer, never an exception
+    if (a) {
+        EXPECT_TRUE(a->parts.empty());
+    }
+    std::filesystem::remove_all(dir);
+}
+
 INSTANTIATE_TEST_SUITE_P(ImportAd, ImportAdChar,
                          ::testing::Values("char1", "char2", "char3", "char4"));
 

@@ -90,6 +90,24 @@ fs::path framePath(const Session& s, std::int64_t n) {
     return s.out / "frames" / name;
 }
 
+TEST(KioskProgram, WritesItsPicturesByNameAndSaysWhenItCannot) {
+    // What a technician runs to see the wordless pictures: named files, and a failure that says
+    // so (it once printed "wrote the pictures" for a folder it could not make).
+    const auto dir = freshDir("pictures");
+    const auto run = [](const fs::path& to) {
+        const std::string cmd = std::string("'") + PUPPET_KIOSK_BIN + "' --pictures '" +
+                                to.string() + "' >/dev/null 2>&1";
+        const int r = std::system(cmd.c_str());
+        return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
+    };
+    EXPECT_EQ(run(dir / "out"), 0);
+    EXPECT_TRUE(fs::exists(dir / "out" / "problem-too_dark.png"));
+    EXPECT_TRUE(fs::exists(dir / "out" / "icon-play.png"));
+    std::ofstream(dir / "a-file") << "x";
+    EXPECT_EQ(run(dir / "a-file"), 1);
+    EXPECT_EQ(run(dir / "a-file" / "below"), 1);
+}
+
 TEST(KioskSession, HappyPathFromARealPhotoToADancingCharacter) {
     PUPPET_REQUIRE_DATA(photo, kChar4);
     const auto out = freshDir("happy");

@@ -27,6 +27,11 @@ if(TARGET puppet AND PUPPET_BUILD_TESTS)
   add_test(NAME motion.cli.info_clip COMMAND puppet clip info ${CMAKE_CURRENT_BINARY_DIR}/rig.clip --json)
   set_tests_properties(motion.cli.info_clip PROPERTIES LABELS integration FIXTURES_REQUIRED motion.rig_clip
     PASS_REGULAR_EXPRESSION "\"joints\":22,.*\"frames\":3,.*\"up_axis\":\"Y\"")
+  # A built clip holds its mapping: a mapping file is refused, not silently ignored.
+  add_test(NAME motion.cli.info_clip_refuses_mapping COMMAND puppet clip info
+    ${CMAKE_CURRENT_BINARY_DIR}/rig.clip --mapping ${CMAKE_CURRENT_SOURCE_DIR}/any.map)
+  set_tests_properties(motion.cli.info_clip_refuses_mapping PROPERTIES LABELS integration
+    FIXTURES_REQUIRED motion.rig_clip PASS_REGULAR_EXPRESSION "--mapping applies to a BVH file")
   add_test(NAME motion.cli.info_authored COMMAND puppet clip info ${PUPPET_CLIP_DIR}/spin.clip --json)
   set_tests_properties(motion.cli.info_authored PROPERTIES LABELS integration
     PASS_REGULAR_EXPRESSION "\"convention\":\"authored\".*\"turn_degrees\":3(59\\.[5-9]|60\\.[0-4])")

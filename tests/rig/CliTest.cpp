@@ -95,6 +95,26 @@ TEST_F(RigCli, AnnotateRefusingAPhotoSaysTheFolderStillHoldsTheEarlierResult) {
     EXPECT_EQ(out.find("earlier"), std::string::npos) << out;
 }
 
+TEST_F(RigCli, ARigNeverOverwritesADrawingOrItsAnnotation) {
+    // `-o` naming the photo or the annotation once replaced it with rig bytes, exit 0.
+    {
+        std::ofstream photo(dir / "photo.png", std::ios::binary);
+        photo << "the child's photo";
+    }
+    std::string out;
+    EXPECT_EQ(run("rig " + (dir / "ann").string() + " -o " + (dir / "photo.png").string(), &out),
+              2);
+    EXPECT_NE(out.find("must end in .rig"), std::string::npos) << out;
+    std::ifstream photo(dir / "photo.png", std::ios::binary);
+    std::string kept((std::istreambuf_iterator<char>(photo)), std::istreambuf_iterator<char>());
+    EXPECT_EQ(kept, "the child's photo");
+    EXPECT_EQ(
+        run("rig " + (dir / "ann").string() + " -o " + (dir / "ann" / "annotations.json").string(),
+            &out),
+        2);
+    EXPECT_TRUE(annotation::load(dir / "ann")) << "the annotation is intact";
+}
+
 TEST_F(RigCli, BadInputFailsWithAReason) {
     std::string out;
     EXPECT_EQ(run("rig " + (dir / "missing").string() + " -o " + (dir / "x.rig").string(), &out),

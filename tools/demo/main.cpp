@@ -3,6 +3,7 @@
 // optionally, as a flat page.
 
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -30,6 +31,13 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "puppet-demo-drawing: --photo-size '%s' is not WxH within 200..8000\n",
                      size.c_str());
         return 2;
+    }
+    for (const std::string* f : {&photo, &page}) {
+        if (!f->empty() && std::filesystem::path(*f).extension() != ".png") {
+            std::fprintf(stderr, "puppet-demo-drawing: %s: the output must end in .png\n",
+                         f->c_str());
+            return 2;
+        }
     }
     const cv::Mat3b flat = puppet::demo::drawPage(width, seed);
     const cv::Mat3b shot = puppet::demo::photograph(flat, {pw, ph}, seed);

@@ -103,6 +103,14 @@ int runClip(int argc, char** argv) {
     if (build->parsed() && isClipFile(file)) {
         return badInput(file, "clip build reads a BVH file, not a .clip");
     }
+    // A built clip's mapping is part of it: a mapping file would be silently ignored.
+    if (isClipFile(file) && !mappingPath.empty()) {
+        std::fprintf(stderr,
+                     "puppet clip: --mapping applies to a BVH file; %s holds its mapping "
+                     "already (rebuild it from the BVH with the mapping)\n",
+                     file.c_str());
+        return cli::kExitUsage;
+    }
     // Loaders choose the format by the name, and the motion capture must never be overwritten.
     if (build->parsed() && !isClipFile(out)) {
         std::fprintf(stderr, "puppet clip: -o %s: the output must end in .clip\n", out.c_str());

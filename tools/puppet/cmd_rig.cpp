@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <filesystem>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -31,6 +32,12 @@ int runRig(int argc, char** argv) {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
         return app.exit(e) == 0 ? cli::kExitOk : cli::kExitUsage;
+    }
+    // The loaders choose the format by the name, and a drawing or its annotation must never be
+    // overwritten by a rig.
+    if (std::filesystem::path(out).extension() != ".rig") {
+        std::fprintf(stderr, "puppet rig: -o %s: the output must end in .rig\n", out.c_str());
+        return cli::kExitUsage;
     }
     auto a = annotation::load(in);
     if (!a) {

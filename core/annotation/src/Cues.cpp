@@ -127,6 +127,9 @@ cv::Mat1b innerInk(const Annotation& a, const cv::Mat1b& region) {
     const cv::Rect roi =
         cv::Rect(box.x - block / 2, box.y - block / 2, box.width + block, box.height + block) &
         cv::Rect({0, 0}, a.mask.size());
+    if (roi.width < 3 || roi.height < 3) {
+        return out;  // no threshold neighbourhood fits (OpenCV refuses a block of 1)
+    }
     cv::Mat1b gray;
     cv::cvtColor(a.image(roi), gray, cv::COLOR_BGRA2GRAY);
     cv::Mat1b ink;

@@ -251,12 +251,16 @@ Status validate(const Annotation& a) {
             return fail(Errc::Corrupt, segName(i, s.id) + ": " + e);
         }
     }
+    // Every parent first: the walk up below then only meets segments that exist.
     for (std::size_t i = 0; i < a.segments.size(); ++i) {
         const auto& s = a.segments[i];
         if (s.parent != -1 && !segIndex.count(s.parent)) {
             return fail(Errc::Corrupt, segName(i, s.id) + ": parent segment " +
                                            std::to_string(s.parent) + " does not exist");
         }
+    }
+    for (std::size_t i = 0; i < a.segments.size(); ++i) {
+        const auto& s = a.segments[i];
         // Walk up: more steps than segments means a cycle.
         int p = s.parent;
         for (std::size_t steps = 0; p != -1; ++steps) {
@@ -264,7 +268,7 @@ Status validate(const Annotation& a) {
                 return fail(Errc::Corrupt,
                             segName(i, s.id) + ": the segment hierarchy has a cycle through it");
             }
-            p = a.segments[segIndex[p]].parent;
+            p = a.segments[segIndex.at(p)].parent;
         }
     }
     // Children of each parent (-1: the figure) partition the parent's pixels.

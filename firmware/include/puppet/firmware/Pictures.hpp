@@ -63,6 +63,7 @@ enum class ProblemKind : std::uint8_t {
     Count
 };
 std::string_view name(ProblemKind kind);
+std::string_view name(Icon icon);  // snake_case, for file names and logs
 
 // The picture for a drawing or photo that could not be used: by the error's refusal, else by its
 // code (never by the words of its message).
