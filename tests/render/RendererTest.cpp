@@ -476,6 +476,45 @@ TEST(Renderer, Es2PathDrawsTheSameScene) {
                  2);
 }
 
+TEST(Renderer, NoSrgbTexturesIntoAnSrgbFramebufferAreDecodedOnce) {
+    // An ES 2.0 renderer (encoded texels) drawing into a framebuffer that encodes on write, as a
+    // KMS surface with EGL_KHR_gl_colorspace on an ES 2.0 context: the texel was encoded twice,
+    // (200, 100, 50) came out (229, 168, 122).
+    Canvas::Options o = opts(0);
+    o.emulateGles2 = true;
+    o.srgb = true;
+    PUPPET_REQUIRE_CANVAS(canvas, o);
+    ASSERT_FALSE(canvas.renderer().capabilities().srgbTextures);
+    auto tex = solidTexture(4, 4, 200, 100, 50);
+    auto white = solidTexture(4, 4, 255, 255, 255);
+    DrawList list = pageList();
+    addQuad(list, list.addTexture(tex.ref), 0, 0, 0, 64, 96);
+    const auto t = addQuad(list, list.addTexture(white.ref), 0, 64, 0, 128, 96);
+    list.commands[t].tint = {0.5f, 0.5f, 0.5f, 1.0f};
+    ASSERT_TRUE(canvas.draw(list));
+    EXPECT_PIXEL(canvas, 20, 20, glm::ivec4(200, 100, 50, 255), 2);
+    EXPECT_PIXEL(canvas, 90, 20,
+                 glm::ivec4(render::linearToSrgb8(0.5f), render::linearToSrgb8(0.5f),
+                            render::linearToSrgb8(0.5f), 255),
+                 2);
+}
+
+TEST(Renderer, AnErrorLeftByOtherCodeIsNotTheRenderers) {
+    // GL keeps an error flag until it is read: one left by other code made the renderer's
+    // setup fail, and the next frame drop a texture it had just uploaded.
+    PUPPET_REQUIRE_CANVAS(canvas, opts(0));
+    glEnable(0x1234);  // GL_INVALID_ENUM, set and left
+    auto tex = solidTexture(4, 4, 200, 100, 50);
+    DrawList list = pageList();
+    addQuad(list, list.addTexture(tex.ref), 0, 0, 0, 64, 96);
+    const auto st = canvas.draw(list);
+    ASSERT_TRUE(st) << st.error().message;
+    EXPECT_PIXEL(canvas, 20, 20, glm::ivec4(200, 100, 50, 255), 1);
+    glEnable(0x1234);
+    auto r = render::Renderer::create();
+    EXPECT_TRUE(r) << r.error().message;
+}
+
 TEST(Renderer, NonSrgbTargetEncodesInTheShader) {
     Canvas::Options o = opts(0);
     o.srgb = false;

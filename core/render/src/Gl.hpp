@@ -79,6 +79,11 @@ inline Texture makeTexture() {
 
 const char* errorName(GLenum e);
 
+// Clears the error flags other code left set (GL keeps one per kind until it is read), so that
+// the next glGetError answers for our own calls only. Returns the first such error, or
+// GL_NO_ERROR.
+GLenum drainErrors();
+
 // The shader programs of the renderer.
 enum class ProgramKind {
     Color,         // texel * u_color
@@ -86,8 +91,9 @@ enum class ProgramKind {
     MaskDiscard,   // no colour; discard where alpha < 0.5 (stencil writes, single-sampled)
     MaskCoverage,  // no colour; alpha-to-coverage around 0.5 (stencil writes, multisampled)
     Ids,           // u_color where alpha >= 0.5
+    ColorDecode,   // texel decoded from sRGB in the shader (no sRGB textures, sRGB framebuffer)
 };
-inline constexpr int kProgramKinds = 5;
+inline constexpr int kProgramKinds = 6;
 
 struct LinkedProgram {
     Program program;

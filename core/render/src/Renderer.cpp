@@ -65,9 +65,10 @@ struct Renderer::Impl {
     RendererOptions options;
     Capabilities caps;
     FrameStats stats;
-    bool warnedNoStencil = false;  // the missing-stencil warning is logged once a renderer
-    bool abandoned = false;        // abandon(): no GL objects, no GL calls
-    bool gammaSpace = false;       // no sRGB textures: everything stays encoded (approximate)
+    bool warnedStrayError = false;  // errors other code left: logged once a renderer
+    bool warnedNoStencil = false;   // the missing-stencil warning is logged once a renderer
+    bool abandoned = false;         // abandon(): no GL objects, no GL calls
+    bool gammaSpace = false;        // no sRGB textures: everything stays encoded (approximate)
     std::array<ProgramState, gl::kProgramKinds> programs;
     gl::Buffer vbo, ibo;
     std::size_t vboCapacity = 0, iboCapacity = 0;  // bytes
@@ -82,6 +83,7 @@ struct Renderer::Impl {
     // Converts and uploads ref's pixels: into out's own storage when out already holds a
     // texture of that size (refresh, no allocation), else into a new texture.
     Status upload(const scene::TextureRef& ref, CachedTexture& out);
+    Status convertAndUpload(const scene::TextureRef& ref, CachedTexture& out);
     Status resolveTextures(const scene::DrawList& list);
     void streamBuffers(const scene::DrawList& list);
     void evictOverBudget();
@@ -89,7 +91,22 @@ struct Renderer::Impl {
              const glm::vec4& color);
 };
 
+// The conversion buffers stay allocated for textures up to 2048 x 2048 (refreshed ones, such as
+// the camera preview, then allocate nothing); a larger upload's (a full still: 49 MB) are
+// given back at once instead of being held for the life of the kiosk.
+constexpr std::size_t kKeptScratchBytes = std::size_t{2048} * 2048 * 4;
+
 Status Renderer::Impl::upload(const scene::TextureRef& ref, CachedTexture& out) {
+    Status st = convertAndUpload(ref, out);
+    for (auto* b : {&scratch, &half}) {
+        if (b->capacity() > kKeptScratchBytes) {
+            std::vector<std::uint8_t>().swap(*b);
+        }
+    }
+    return st;
+}
+
+Status Renderer::Impl::convertAndUpload(const scene::TextureRef& ref, CachedTexture& out) {
     int w = ref.width, h = ref.height;
     scratch.resize(static_cast<std::size_t>(w) * static_cast<std::size_t>(h) * 4);
     if (gammaSpace) {
@@ -322,6 +339,11 @@ Result<std::unique_ptr<Renderer>> Renderer::create(const RendererOptions& option
     if (caps.maxTextureSize <= 0) {
         caps.maxTextureSize = 2048;
     }
+    if (const GLenum stray = gl::drainErrors(); stray != GL_NO_ERROR) {
+        log::warning("render", std::string("an OpenGL ES error left by earlier calls, not the "
+                                           "renderer's: ") +
+                                   gl::errorName(stray));
+    }
     impl->gammaSpace = !caps.srgbTextures;
     if (impl->gammaSpace) {
         log::warning("render", "no sRGB textures: blending on encoded values (approximate)");
@@ -360,6 +382,12 @@ Status Renderer::draw(const scene::DrawList& list, const RenderTarget& target, S
         return st;
     }
     Impl& m = *impl_;
+    if (const GLenum stray = gl::drainErrors(); stray != GL_NO_ERROR && !m.warnedStrayError) {
+        log::warning("render", std::string("an OpenGL ES error left by other code before a "
+                                           "frame (not counted against it): ") +
+                                   gl::errorName(stray));
+        m.warnedStrayError = true;
+    }
     ++m.frame;
     m.stats = FrameStats{};
     m.stats.commands = static_cast<std::uint32_t>(list.commands.size());
@@ -470,6 +498,10 @@ Status Renderer::draw(const scene::DrawList& list, const RenderTarget& target, S
             for (int c = 0; c < 3; ++c) {
                 uniformColor[c] = a > 0 ? linearToSrgb(uniformColor[c] / a) * a : 0.0f;
             }
+        } else if (m.gammaSpace) {
+            // Encoded texels into a framebuffer that encodes on write: decode them first (they
+            // came out encoded twice, far too light).
+            kind = gl::ProgramKind::ColorDecode;
         }
         if (hasStencil && (write || cmd.stencilTest != 0)) {
             glEnable(GL_STENCIL_TEST);

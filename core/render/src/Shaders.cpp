@@ -30,6 +30,13 @@ precision mediump float;
 uniform sampler2D u_tex;
 uniform vec4 u_color;
 varying vec2 v_uv;
+#ifdef DECODE
+vec3 decodeSrgb(vec3 e) {
+    vec3 lo = e / 12.92;
+    vec3 hi = pow((e + 0.055) / 1.055, vec3(2.4));
+    return mix(lo, hi, step(vec3(0.04045), e));
+}
+#endif
 #ifdef ENCODE
 vec3 encodeSrgb(vec3 l) {
     vec3 lo = l * 12.92;
@@ -49,6 +56,12 @@ void main() {
     if (t.a < 0.5) discard;
     gl_FragColor = u_color;
 #else
+#ifdef DECODE
+    // Premultiplied in encoded space (the upload's): decode the colour, keep the coverage.
+    if (t.a > 0.0) {
+        t.rgb = decodeSrgb(clamp(t.rgb / t.a, 0.0, 1.0)) * t.a;
+    }
+#endif
     vec4 c = t * u_color;
 #ifdef ENCODE
     if (c.a > 0.0) {
@@ -72,6 +85,8 @@ const char* defineFor(ProgramKind kind) {
             return "#define MASK_COVERAGE 1\n";
         case ProgramKind::Ids:
             return "#define IDS 1\n";
+        case ProgramKind::ColorDecode:
+            return "#define DECODE 1\n";
     }
     return "";
 }
@@ -130,6 +145,18 @@ const char* errorName(GLenum e) {
     }
 }
 
+GLenum drainErrors() {
+    GLenum first = GL_NO_ERROR;
+    for (int i = 0; i < 16; ++i) {  // a lost context may answer an error for ever
+        const GLenum e = glGetError();
+        if (e == GL_NO_ERROR) {
+            break;
+        }
+        first = first == GL_NO_ERROR ? e : first;
+    }
+    return first;
+}
+
 Result<LinkedProgram> buildProgram(ProgramKind kind) {
     const std::string prelude = "#version 100\n";
     auto vs = compile(GL_VERTEX_SHADER, prelude + kVertex);
@@ -158,6 +185,14 @@ Result<LinkedProgram> buildProgram(ProgramKind kind) {
     p.transform = glGetUniformLocation(p.program.get(), "u_transform");
     p.color = glGetUniformLocation(p.program.get(), "u_color");
     p.texture = glGetUniformLocation(p.program.get(), "u_tex");
+    // A uniform the program needs that is not there would be set silently to nothing (a
+    // location of -1 is ignored): nothing drawn, or all of it white.
+    const bool usesColor = kind != ProgramKind::MaskDiscard && kind != ProgramKind::MaskCoverage;
+    if (p.transform < 0 || p.texture < 0 || (usesColor && p.color < 0)) {
+        return fail(Errc::DeviceError,
+                    std::string("shader program ") + std::to_string(static_cast<int>(kind)) +
+                        ": a uniform is missing (u_transform, u_tex or u_color)");
+    }
     return p;
 }
 

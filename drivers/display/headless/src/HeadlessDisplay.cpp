@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cstdio>
 #include <mutex>
 #include <string>
 
@@ -129,6 +130,12 @@ void Context::reset() {
 
 namespace {
 
+std::string hex(GLenum v) {
+    char buf[16];
+    std::snprintf(buf, sizeof buf, "0x%04x", static_cast<unsigned>(v));
+    return buf;
+}
+
 void deleteFramebuffer(GLuint n) {
     glDeleteFramebuffers(1, &n);
 }
@@ -199,6 +206,10 @@ Status HeadlessDisplay::Impl::buildFramebuffers() {
         colorFormat = config.srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8;
     } else if (has("GL_OES_rgb8_rgba8")) {
         colorFormat = GL_RGBA8_OES;
+    } else {
+        log::warning("display",
+                     "headless: OpenGL ES 2.0 without GL_OES_rgb8_rgba8: the frames "
+                     "have 4 bits per channel (visible banding)");
     }
     srgb = es3 && config.srgb;
     GLenum stencilFormat = GL_STENCIL_INDEX8;
@@ -241,7 +252,7 @@ Status HeadlessDisplay::Impl::buildFramebuffers() {
     GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
     if (status != GL_FRAMEBUFFER_COMPLETE) {
         return fail(Errc::DeviceError,
-                    "headless framebuffer incomplete (status 0x" + std::to_string(status) + ")");
+                    "headless framebuffer incomplete (status " + hex(status) + ")");
     }
     if (samples > 1) {
         glGenFramebuffers(1, &resolveFbo.name);
@@ -257,8 +268,7 @@ Status HeadlessDisplay::Impl::buildFramebuffers() {
     }
     if (const GLenum err = glGetError(); err != GL_NO_ERROR) {
         return fail(Errc::DeviceError, "headless framebuffer " + std::to_string(w) + "x" +
-                                           std::to_string(h) + ": GL error 0x" +
-                                           std::to_string(err));
+                                           std::to_string(h) + ": GL error " + hex(err));
     }
     return {};
 }
