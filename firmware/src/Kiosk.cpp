@@ -367,6 +367,29 @@ void Kiosk::Impl::loadGallery() {
     });
 }
 
+bool Kiosk::Impl::makeRenderer() {
+    render::RendererOptions ro;
+    ro.textureBudgetBytes = std::size_t{192} << 20;
+    ro.maxAnisotropy = std::max(1.0f, opt.board.display.anisotropy);
+    auto r = render::Renderer::create(ro);
+    if (!r) {
+        // Logged the first time; the retries fail the frames, whose streak is logged.
+        if (rendererError != r.error().message) {
+            notes.push_back("renderer: " + r.error().message);
+            log::error("render", r.error().message);
+        }
+        rendererError = r.error().message;
+        rendererRetryAt = now() + kRendererRetry;
+        return false;
+    }
+    if (!rendererError.empty()) {
+        log::info("render", "the renderer works again");
+        rendererError.clear();
+    }
+    renderer = std::move(*r);
+    return true;
+}
+
 void Kiosk::Impl::warmUp() {
     // Compiles the renderer's shaders and uploads the interface's pictures before the session
     // starts, so the first frames of a session are not seconds late.
@@ -374,18 +397,10 @@ void Kiosk::Impl::warmUp() {
     if (!f || !f->drawable) {
         return;
     }
-    render::RendererOptions ro;
-    ro.textureBudgetBytes = std::size_t{192} << 20;
-    ro.maxAnisotropy = std::max(1.0f, opt.board.display.anisotropy);
-    auto r = render::Renderer::create(ro);
-    if (!r) {
-        rendererFailed = true;
-        notes.push_back("renderer: " + r.error().message);
-        log::error("render", r.error().message);
+    if (!makeRenderer()) {
         (void)dev.display->present();
         return;
     }
-    renderer = std::move(*r);
     scene::Stage s{scene::StageOptions{}};
     (void)s.frame(0, f->width, f->height, list);
     painter.begin(list, f->width, f->height);
@@ -1537,18 +1552,8 @@ void Kiosk::Impl::frame() {
     if (!f) {
         displayFailed("frame: " + f.error().message);
     } else {
-        if (f->drawable && !renderer && !rendererFailed) {
-            render::RendererOptions ro;
-            ro.textureBudgetBytes = std::size_t{192} << 20;
-            ro.maxAnisotropy = std::max(1.0f, opt.board.display.anisotropy);
-            auto r = render::Renderer::create(ro);
-            if (r) {
-                renderer = std::move(*r);
-            } else {
-                rendererFailed = true;
-                notes.push_back("renderer: " + r.error().message);
-                log::error("render", r.error().message);
-            }
+        if (f->drawable && !renderer && now() >= rendererRetryAt) {
+            (void)makeRenderer();
         }
         if (auto st = draw(*f); !st) {
             // Not even the problem picture: the screen keeps the last frame it showed. A GPU

@@ -221,7 +221,12 @@ struct Kiosk::Impl {
     std::unique_ptr<drivers::EventLoop> loop;
     Devices dev;
     std::unique_ptr<render::Renderer> renderer;
-    bool rendererFailed = false;
+    // A renderer that could not be made is tried again from this time (kRendererRetry after the
+    // failure); until then a drawable frame fails (the display's give-up restarts the kiosk).
+    Instant rendererRetryAt{};
+    std::string rendererError;
+    static constexpr Duration kRendererRetry = std::chrono::seconds(2);
+    bool makeRenderer();  // false: rendererError says why
     std::unique_ptr<PictureBook> pictures;
     std::unique_ptr<Worker> worker;    // understanding, rig builds, gallery I/O
     std::unique_ptr<Worker> analyzer;  // preview page analysis

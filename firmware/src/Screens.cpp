@@ -302,8 +302,12 @@ Status Kiosk::Impl::draw(const display::Frame& f) {
         painter.quad(pictures->icon(Icon::White), {0, 0, fw, fh},
                      tint(255, 255, 255, std::max(0.0f, 0.8f - 3.0f * k)));
     }
-    if (!f.drawable || !renderer) {
+    if (!f.drawable) {
         return {};
+    }
+    if (!renderer) {
+        // Nothing reaches the screen: a failure, not a frame shown (the watchdog must see it).
+        return fail(Errc::DeviceError, "no renderer: " + rendererError);
     }
     for (OwnedTexture* o : {&preview, &frozen, &check.drawing, &staff.text}) {
         if (o->dirty) {
