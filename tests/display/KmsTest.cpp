@@ -166,6 +166,25 @@ TEST(KmsPresenter, AFlipEventThatNeverComesCostsTwoFramesNotEveryFrame) {
     EXPECT_TRUE(dev.violations.empty()) << dev.violations.front();
 }
 
+TEST(KmsPresenter, AFlipLostWhileWaitingForAFreeBufferIsRecoveredToo) {
+    // The display waits for a flip before drawing when no buffer is free: that wait must count
+    // too, else a lost event failed every frame there (present() was never reached).
+    FakeKmsDevice dev(3);
+    Presenter p(dev);
+    ASSERT_TRUE(p.present(20ms));
+    dev.loseFlipEvents = true;
+    ASSERT_TRUE(p.present(20ms));  // this flip's event is lost
+    dev.loseFlipEvents = false;
+    EXPECT_FALSE(p.awaitFlip(20ms)) << "the first wait out: perhaps only late";
+    ASSERT_TRUE(p.awaitFlip(20ms)) << "the second: taken as lost";
+    EXPECT_FALSE(p.flipPending());
+    const int modesets = dev.modesets;
+    ASSERT_TRUE(p.present(20ms));
+    EXPECT_EQ(dev.modesets, modesets + 1) << "the mode set again";
+    ASSERT_TRUE(p.present(20ms)) << "and flips again";
+    EXPECT_TRUE(dev.violations.empty()) << dev.violations.front();
+}
+
 TEST(KmsPresenter, ABusyModesetWhileRecoveringIsTriedAgainAndKeepsAtomic) {
     // The flip taken as lost was only late (a panel in power saving): the driver refuses the
     // modeset with EBUSY. That is no reason to give up atomic commits for good.

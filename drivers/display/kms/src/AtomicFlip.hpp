@@ -9,7 +9,6 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
-
 #include <drm.h>
 #include <drm_mode.h>
 
@@ -29,10 +28,10 @@ public:
     AtomicFlip(std::uint32_t plane, const PlaneProps& p, std::uint32_t crtc, std::uint32_t w,
                std::uint32_t h)
         : plane_(plane),
-          props_{p.fbId, p.crtcId, p.srcX, p.srcY, p.srcW, p.srcH,
-                 p.crtcX, p.crtcY, p.crtcW, p.crtcH},
+          props_{p.fbId, p.crtcId, p.srcX,  p.srcY,  p.srcW,
+                 p.srcH, p.crtcX,  p.crtcY, p.crtcW, p.crtcH},
           values_{0, crtc, 0, 0, std::uint64_t{w} << 16, std::uint64_t{h} << 16,  // 16.16 fixed
-                  0, 0, w, h} {}
+                  0, 0,    w, h} {}
 
     // The ioctl's argument for showing framebuffer fb; it points into this object, which must
     // outlive the call and not move before it.

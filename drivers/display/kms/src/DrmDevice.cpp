@@ -272,7 +272,7 @@ Result<std::unique_ptr<DrmDevice>> DrmDevice::open(const DisplayConfig& config) 
     return d;
 }
 
-DrmDevice::~DrmDevice() {
+void DrmDevice::restoreCrtc() {
     const int fd = fd_.get();
     if (fd >= 0 && savedCrtc_) {
         if (savedCrtc_->mode_valid != 0 && savedCrtc_->buffer_id != 0) {
@@ -283,6 +283,12 @@ DrmDevice::~DrmDevice() {
             drmModeSetCrtc(fd, savedCrtc_->crtc_id, 0, 0, 0, nullptr, 0, nullptr);
         }
     }
+    savedCrtc_.reset();
+}
+
+DrmDevice::~DrmDevice() {
+    restoreCrtc();
+    const int fd = fd_.get();
     if (fd >= 0 && modeBlob_ != 0) {
         drmModeDestroyPropertyBlob(fd, modeBlob_);
     }
@@ -296,8 +302,8 @@ Status DrmDevice::findAtomicProperties() {
     p.crtcActive = propertyId(fd, crtcId_, DRM_MODE_OBJECT_CRTC, "ACTIVE");
     AtomicFlip::PlaneProps& q = p.plane;
     const std::pair<std::uint32_t*, const char*> plane[] = {
-        {&q.fbId, "FB_ID"}, {&q.crtcId, "CRTC_ID"}, {&q.srcX, "SRC_X"},   {&q.srcY, "SRC_Y"},
-        {&q.srcW, "SRC_W"}, {&q.srcH, "SRC_H"},     {&q.crtcX, "CRTC_X"}, {&q.crtcY, "CRTC_Y"},
+        {&q.fbId, "FB_ID"},   {&q.crtcId, "CRTC_ID"}, {&q.srcX, "SRC_X"},   {&q.srcY, "SRC_Y"},
+        {&q.srcW, "SRC_W"},   {&q.srcH, "SRC_H"},     {&q.crtcX, "CRTC_X"}, {&q.crtcY, "CRTC_Y"},
         {&q.crtcW, "CRTC_W"}, {&q.crtcH, "CRTC_H"}};
     for (const auto& [id, name] : plane) {
         *id = propertyId(fd, planeId_, DRM_MODE_OBJECT_PLANE, name);

@@ -56,6 +56,11 @@ public:
     // connector, mode and CRTC, and creates the GBM device and a scanout surface.
     static Result<std::unique_ptr<DrmDevice>> open(const DisplayConfig& config);
     ~DrmDevice() override;
+    // Gives the CRTC back as it was found (the console's framebuffer, or off). Once; the
+    // destructor does it if nobody did. The display calls it before its EGL surface goes, whose
+    // buffers (one of them on the screen) the GBM platform frees: the kernel would turn the
+    // CRTC off first, a black flash at every restart.
+    void restoreCrtc();
 
     gbm_device* gbm() const { return gbm_.get(); }
     gbm_surface* surface() const { return surface_.get(); }
@@ -96,7 +101,7 @@ private:
     std::uint32_t modeBlob_ = 0;
     bool atomic_ = false;
     Props props_;
-    AtomicFlip flip_;  // built with props_: every atomic flip
+    AtomicFlip flip_;                                      // built with props_: every atomic flip
     std::unique_ptr<drmModeCrtc, CrtcDeleter> savedCrtc_;  // restored on exit
     // Declared after the fd: destroyed before it (surface before device).
     std::unique_ptr<gbm_device, GbmDeviceDeleter> gbm_;

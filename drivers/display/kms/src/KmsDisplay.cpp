@@ -66,7 +66,12 @@ using GetPlatformDisplayExt = EGLDisplay (*)(EGLenum, void*, const EGLint*);
 class KmsDisplay final : public Display {
 public:
     static Result<std::unique_ptr<Display>> open(const DisplayConfig& config);
-    ~KmsDisplay() override { presenter_.reset(); }
+    ~KmsDisplay() override {
+        presenter_.reset();  // the last flip is done
+        if (device_) {
+            device_->restoreCrtc();  // before the surface's buffers go (see restoreCrtc)
+        }
+    }
 
     std::string_view name() const override { return "kms"; }
     int width() const override { return logical_.width; }
@@ -78,7 +83,7 @@ public:
 
     Result<Frame> beginFrame() override {
         if (presenter_->flipPending() && !device_->hasFreeBuffers()) {
-            if (auto st = presenter_->waitForFlip(std::chrono::milliseconds(500)); !st) {
+            if (auto st = presenter_->awaitFlip(std::chrono::milliseconds(500)); !st) {
                 return tl::unexpected(st.error());
             }
         }

@@ -75,9 +75,8 @@ Status Presenter::waitForFlip(std::chrono::milliseconds timeout) {
     return {};
 }
 
-Status Presenter::present(std::chrono::milliseconds flipTimeout) {
-    bool recovering = false;
-    if (auto st = waitForFlip(flipTimeout); !st) {
+Status Presenter::awaitFlip(std::chrono::milliseconds timeout) {
+    if (auto st = waitForFlip(timeout); !st) {
         if (pending_ == 0 || ++missedFlips_ < kMissedFlipsBeforeModeset) {
             return st;
         }
@@ -86,9 +85,17 @@ Status Presenter::present(std::chrono::milliseconds flipTimeout) {
                                     "is set again");
         flipped();
         modeSet_ = false;
-        recovering = true;
+        recovering_ = true;
     }
     missedFlips_ = 0;
+    return {};
+}
+
+Status Presenter::present(std::chrono::milliseconds flipTimeout) {
+    if (auto st = awaitFlip(flipTimeout); !st) {
+        return st;
+    }
+    const bool recovering = recovering_;
     auto buffer = device_.lockFrontBuffer();
     if (!buffer) {
         return tl::unexpected(buffer.error());
@@ -117,6 +124,7 @@ Status Presenter::present(std::chrono::milliseconds flipTimeout) {
             return st;
         }
         modeSet_ = true;
+        recovering_ = false;
         if (scanout_ != 0) {
             device_.releaseBuffer(scanout_);
         }

@@ -32,6 +32,11 @@ public:
     Status present(std::chrono::milliseconds flipTimeout = std::chrono::milliseconds(500));
     // Blocks until no flip is pending (or the timeout passes: an error).
     Status waitForFlip(std::chrono::milliseconds timeout);
+    // waitForFlip, counting the waits that time out: after kMissedFlipsBeforeModeset in a row
+    // the flip's event is taken as lost (its buffer counts as on screen, the next present()
+    // sets the mode again) and this succeeds. present() waits this way, and so must a display
+    // that waits for a free buffer before drawing (else a lost event fails every frame).
+    Status awaitFlip(std::chrono::milliseconds timeout);
     // Handles flip events that are ready, without blocking (for an external poll() loop on
     // eventFd()).
     Status dispatch();
@@ -51,7 +56,8 @@ private:
     BufferId scanout_ = 0;  // on screen now
     BufferId pending_ = 0;  // queued flip, on screen after its event
     std::uint64_t flips_ = 0;
-    int missedFlips_ = 0;  // waits in a row that timed out
+    int missedFlips_ = 0;      // waits in a row that timed out
+    bool recovering_ = false;  // a flip was taken as lost: the next modeset may meet EBUSY
 };
 
 }  // namespace puppet::display::kms
