@@ -145,12 +145,20 @@ TEST(Page, PaperOnAWhiteSurroundIsFoundByItsEdges) {
     EXPECT_NEAR(found->corners[2].y, 750, 6);
 }
 
-TEST(Page, TemplateMarkersGiveExactRegistration) {
+class TemplateSheet : public ::testing::TestWithParam<TemplateLayout> {};
+}  // namespace
+void PrintTo(const TemplateLayout& l, std::ostream* os) {
+    *os << l.pageWidthMm << " x " << l.pageHeightMm << " mm, markers " << l.ids[0] << "-"
+        << l.ids[3];
+}
+namespace {
+
+TEST_P(TemplateSheet, MarkersGiveExactRegistration) {
     if (!haveTemplateSupport()) {
         GTEST_SKIP() << "built without OpenCV aruco";
     }
-    const TemplateLayout layout;
-    cv::Mat1b sheet = renderTemplate(layout, 100.0);  // 827 x 1169 px
+    const TemplateLayout layout = GetParam();
+    cv::Mat1b sheet = renderTemplate(layout, 100.0);  // A4: 827 x 1169 px
     ASSERT_FALSE(sheet.empty());
     cv::Mat3b page;
     cv::cvtColor(sheet, page, cv::COLOR_GRAY2BGR);
@@ -165,11 +173,15 @@ TEST(Page, TemplateMarkersGiveExactRegistration) {
     const auto found = findPage(photo);
     ASSERT_TRUE(found) << found.error().message;
     ASSERT_EQ(found->kind, PageKind::Template);
-    // The sheet's corners (mm -> photo px) agree with the truth within a pixel.
+    // The sheet's own proportions (Letter was rectified as A4, 10% squashed), and its corners
+    // (mm -> photo px) agree with the truth within a pixel or two.
+    EXPECT_NEAR(found->size.width / static_cast<double>(found->size.height),
+                layout.pageWidthMm / layout.pageHeightMm, 0.005);
     const double pxPerMm = sheet.cols / layout.pageWidthMm;
     const double kPage = found->size.width / layout.pageWidthMm;
+    const double w = layout.pageWidthMm, h = layout.pageHeightMm;
     for (const cv::Point2d mm :
-         {cv::Point2d(0, 0), cv::Point2d(210, 0), cv::Point2d(210, 297), cv::Point2d(105, 150)}) {
+         {cv::Point2d(0, 0), cv::Point2d(w, 0), cv::Point2d(w, h), cv::Point2d(w / 2, h / 2)}) {
         const cv::Vec3d a = truth * cv::Vec3d(mm.x * pxPerMm, mm.y * pxPerMm, 1.0);
         const cv::Vec3d b = found->pageToImage * cv::Vec3d(mm.x * kPage, mm.y * kPage, 1.0);
         EXPECT_LT(std::hypot(a[0] / a[2] - b[0] / b[2], a[1] / a[2] - b[1] / b[2]), 2.0)
@@ -183,6 +195,53 @@ TEST(Page, TemplateMarkersGiveExactRegistration) {
         paper(static_cast<int>((c[0].y + 10) * kPage), static_cast<int>((c[0].x + 10) * kPage)), 0);
     EXPECT_EQ(paper(paper.rows / 2, paper.cols / 2), 255);
 }
+
+TEST(Page, ATemplateCutByTheFrameIsPaperOnlyWhereThePhotoSawIt) {
+    // Beyond the photo's edge the rectified page repeats that edge: a stroke crossing it became
+    // a streak out to the sheet's side, read as ink.
+    if (!haveTemplateSupport()) {
+        GTEST_SKIP() << "built without OpenCV aruco";
+    }
+    const TemplateLayout layout;
+    cv::Mat1b sheet = renderTemplate(layout, 100.0);
+    cv::Mat3b page;
+    cv::cvtColor(sheet, page, cv::COLOR_GRAY2BGR);
+    drawFigure(page, FigureSpec{{413, 250}, 700});
+    PhotoSpec s;
+    s.corners = {cv::Point2f(450, 100), cv::Point2f(1200, 160), cv::Point2f(1780, 1150),
+                 cv::Point2f(380, 1120)};  // the bottom right runs out of the photo
+    s.size = {1600, 1250};
+    s.shadow = false;
+    const cv::Mat3b photo = renderPhoto(page, s);
+    const auto found = findPage(photo);
+    ASSERT_TRUE(found) << found.error().message;
+    ASSERT_EQ(found->kind, PageKind::Template);
+    EXPECT_TRUE(found->cutOff);
+    cv::Mat1b paper;
+    cv::resize(found->paper, paper, found->size, 0, 0, cv::INTER_NEAREST);
+    int seenOutside = 0, paperOutside = 0, paperInside = 0;
+    for (int y = 0; y < paper.rows; y += 7) {
+        for (int x = 0; x < paper.cols; x += 7) {
+            const cv::Vec3d q = found->pageToImage * cv::Vec3d(x, y, 1.0);
+            const double u = q[0] / q[2], v = q[1] / q[2];
+            const bool inPhoto = u >= 0 && v >= 0 && u < photo.cols && v < photo.rows;
+            if (!inPhoto) {
+                ++seenOutside;
+                paperOutside += paper(y, x) != 0;
+            } else if (u > 20 && v > 20 && u < photo.cols - 20 && v < photo.rows - 20) {
+                paperInside += paper(y, x) != 0;
+            }
+        }
+    }
+    ASSERT_GT(seenOutside, 100) << "the test's sheet must run out of the photo";
+    EXPECT_EQ(paperOutside, 0) << "paper where the photo saw nothing";
+    EXPECT_GT(paperInside, 1000);
+}
+
+INSTANTIATE_TEST_SUITE_P(Page, TemplateSheet, ::testing::Values(a4Layout(), letterLayout()),
+                         [](const auto& info) {
+                             return std::string(info.param.ids[0] == 0 ? "A4" : "Letter");
+                         });
 
 TEST(Lighting, UnevenLightAndShadowsBecomeWhitePaper) {
     cv::Mat3b page = blankPage({900, 1200});

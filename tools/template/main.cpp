@@ -98,11 +98,8 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "puppet-template: this build has no OpenCV aruco module\n");
         return 1;
     }
-    TemplateLayout layout;
-    if (paper == "letter") {
-        layout.pageWidthMm = 215.9;
-        layout.pageHeightMm = 279.4;
-    }
+    const TemplateLayout layout =
+        paper == "letter" ? puppet::image::letterLayout() : puppet::image::a4Layout();
     const bool pdf = out.size() > 4 && out.compare(out.size() - 4, 4, ".pdf") == 0;
     const bool png = out.size() > 4 && out.compare(out.size() - 4, 4, ".png") == 0;
     if (!pdf && !png) {

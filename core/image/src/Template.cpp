@@ -31,6 +31,18 @@ std::array<cv::Point2d, 4> TemplateLayout::markerCornersMm(int i) const {
     return {tl, tl + cv::Point2d(m, 0), tl + cv::Point2d(m, m), tl + cv::Point2d(0, m)};
 }
 
+TemplateLayout a4Layout() {
+    return {};
+}
+
+TemplateLayout letterLayout() {
+    TemplateLayout l;
+    l.pageWidthMm = 215.9;
+    l.pageHeightMm = 279.4;
+    l.ids = {4, 5, 6, 7};
+    return l;
+}
+
 #ifdef PUPPET_HAVE_ARUCO
 
 namespace {
@@ -78,32 +90,90 @@ cv::Mat1b renderTemplate(const TemplateLayout& layout, double dpi) {
     return page;
 }
 
-std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout) {
-    // Detect on a copy of at most 1280 px (fast), then refine the corners at full resolution.
+namespace {
+
+struct Markers {
+    std::vector<std::vector<cv::Point2f>> corners;  // per marker, preview px
+    std::vector<int> ids;
+};
+
+std::optional<Markers> detect(const cv::Mat3b& preview) {
+    cv::Mat gray;
+    cv::cvtColor(preview, gray, cv::COLOR_BGR2GRAY);
+    Markers m;
+    std::vector<std::vector<cv::Point2f>> rejected;
+    auto params = cv::aruco::DetectorParameters::create();
+    params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+    try {
+        cv::aruco::detectMarkers(gray, dictionary(), m.corners, m.ids, params, rejected);
+    } catch (const cv::Exception&) {
+        return std::nullopt;
+    }
+    return m;
+}
+
+// Detect on a copy of at most 1280 px (fast), then refine the corners at full resolution.
+double previewScaleOf(const cv::Mat3b& image, cv::Mat3b& small) {
     const double k = std::max(1.0, std::max(image.cols, image.rows) / 1280.0);
-    cv::Mat3b small;
     if (k > 1.0) {
         cv::resize(image, small, cv::Size(), 1.0 / k, 1.0 / k, cv::INTER_AREA);
     } else {
         small = image;
     }
-    return findTemplate(image, small, 1.0 / k, layout);
+    return 1.0 / k;
+}
+
+std::optional<Page> registerSheet(const cv::Mat3b& image, const Markers& markers,
+                                  double previewScale, const TemplateLayout& layout);
+
+}  // namespace
+
+std::optional<Page> findTemplate(const cv::Mat3b& image) {
+    cv::Mat3b small;
+    const double s = previewScaleOf(image, small);
+    return findTemplate(image, small, s);
+}
+
+std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout) {
+    cv::Mat3b small;
+    const double s = previewScaleOf(image, small);
+    return findTemplate(image, small, s, layout);
 }
 
 std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
                                  double previewScale, const TemplateLayout& layout) {
-    const double k = 1.0 / previewScale;  // input px per preview px
-    cv::Mat gray;
-    cv::cvtColor(preview, gray, cv::COLOR_BGR2GRAY);
-    std::vector<std::vector<cv::Point2f>> corners, rejected;
-    std::vector<int> ids;
-    auto params = cv::aruco::DetectorParameters::create();
-    params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
-    try {
-        cv::aruco::detectMarkers(gray, dictionary(), corners, ids, params, rejected);
-    } catch (const cv::Exception&) {
+    const auto markers = detect(preview);
+    return markers ? registerSheet(image, *markers, previewScale, layout) : std::nullopt;
+}
+
+std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
+                                 double previewScale) {
+    const auto markers = detect(preview);
+    if (!markers) {
         return std::nullopt;
     }
+    // The sheet with the most of its markers in the photo.
+    std::optional<TemplateLayout> best;
+    std::size_t bestCount = 0;
+    for (const TemplateLayout& l : {a4Layout(), letterLayout()}) {
+        const auto n = static_cast<std::size_t>(std::count_if(
+            markers->ids.begin(), markers->ids.end(),
+            [&](int id) { return std::find(l.ids.begin(), l.ids.end(), id) != l.ids.end(); }));
+        if (n > bestCount) {
+            bestCount = n;
+            best = l;
+        }
+    }
+    return best ? registerSheet(image, *markers, previewScale, *best) : std::nullopt;
+}
+
+namespace {
+
+std::optional<Page> registerSheet(const cv::Mat3b& image, const Markers& markers,
+                                  double previewScale, const TemplateLayout& layout) {
+    const double k = 1.0 / previewScale;  // input px per preview px
+    const auto& ids = markers.ids;
+    const auto& corners = markers.corners;
     std::vector<cv::Point2f> img, mm;
     int found = 0;
     std::array<bool, 4> seen{};
@@ -196,8 +266,20 @@ std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& previe
                            static_cast<int>((c[2].y + 2) * pxPerMm));
         cv::rectangle(page.paper, cv::Rect(p0, p1), 0, cv::FILLED);
     }
+    if (page.cutOff) {
+        // Only what the photo saw is paper: the rectified page repeats the photo's edge beyond
+        // it, and a stroke crossing the edge became a streak to the sheet's side.
+        cv::Mat1b seen;
+        cv::Mat1b frame(image.size(), std::uint8_t{255});
+        cv::warpPerspective(frame, seen, cv::Mat(page.pageToImage), page.size,
+                            cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, 0);
+        cv::erode(seen, seen, cv::Mat(), {-1, -1}, rim);
+        page.paper &= seen;
+    }
     return page;
 }
+
+}  // namespace
 
 #else
 
@@ -210,7 +292,17 @@ cv::Mat1b markerCells(int) {
 cv::Mat1b renderTemplate(const TemplateLayout&, double) {
     return {};
 }
+std::optional<Page> findTemplate(const cv::Mat3b&) {
+    return std::nullopt;
+}
 std::optional<Page> findTemplate(const cv::Mat3b&, const TemplateLayout&) {
+    return std::nullopt;
+}
+std::optional<Page> findTemplate(const cv::Mat3b&, const cv::Mat3b&, double) {
+    return std::nullopt;
+}
+std::optional<Page> findTemplate(const cv::Mat3b&, const cv::Mat3b&, double,
+                                 const TemplateLayout&) {
     return std::nullopt;
 }
 

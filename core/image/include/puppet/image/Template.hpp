@@ -35,12 +35,22 @@ cv::Mat1b markerCells(int id);
 // The sheet at `dpi` (white, markers black), 8-bit gray. Empty without aruco.
 cv::Mat1b renderTemplate(const TemplateLayout& layout, double dpi);
 
-// The page registered by at least three of the four markers, or nothing. The rectified page
-// has the sheet's proportions at about the photo's resolution; `paper` excludes the markers.
-std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout = {});
+// The sheets the kiosk knows, told apart by their markers: A4 (ids 0-3, the default layout)
+// and US Letter (ids 4-7). The same ids on both once rectified a Letter sheet as A4, 10%
+// squashed.
+TemplateLayout a4Layout();
+TemplateLayout letterLayout();
+
+// The page registered by at least three of the four markers of whichever known sheet is in
+// the photo (or of `layout` only), or nothing. The rectified page has the sheet's proportions
+// at about the photo's resolution; `paper` excludes the markers.
+std::optional<Page> findTemplate(const cv::Mat3b& image);
+std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout);
 // The same, detecting on `preview` (image scaled by `previewScale` <= 1) and refining the
 // corners on `image`.
 std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
-                                 double previewScale, const TemplateLayout& layout = {});
+                                 double previewScale);
+std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
+                                 double previewScale, const TemplateLayout& layout);
 
 }  // namespace puppet::image
