@@ -55,6 +55,12 @@ install(FILES ${puppet_board_dir}/rpi5/60-paper-puppet.rules
 # The board's own guide (the unit's Documentation=), and its boot config where it has one.
 install(FILES ${puppet_board_dir}/${puppet_board}/README.md
   DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/puppet-kiosk COMPONENT system)
+# The Pi's guide holds what every board shares (staff mode, pictures, logs, the sandbox,
+# upgrades): the other boards' guides refer to it by this name.
+if(NOT puppet_board STREQUAL "rpi5")
+  install(FILES ${puppet_board_dir}/rpi5/README.md RENAME kiosk-guide.md
+    DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/puppet-kiosk COMPONENT system)
+endif()
 if(EXISTS ${puppet_board_dir}/${puppet_board}/config.txt)
   install(FILES ${puppet_board_dir}/${puppet_board}/config.txt
     DESTINATION ${CMAKE_INSTALL_DATADIR}/doc/puppet-kiosk COMPONENT system)
