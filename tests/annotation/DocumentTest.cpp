@@ -151,6 +151,33 @@ TEST(Document, AFailedSaveLeavesTheFolderAsItWas) {
     std::filesystem::remove_all(dir);
 }
 
+TEST(Document, ManyMasksNamingOneBigFileAreRefusedBeforeTheyFillMemory) {
+    // A few KB on disk: 40 segments all naming one blank 4096 x 4096 PNG. Each was decoded in
+    // full before any check (5.5 GB for 320 masks); the document's pixels now have a budget.
+    const auto dir = std::filesystem::temp_directory_path() /
+                     ("puppet-doc-amplified-" + std::to_string(::getpid()));
+    std::filesystem::create_directories(dir);
+    const cv::Mat1b blank(4096, 4096, std::uint8_t{0});
+    ASSERT_TRUE(cv::imwrite((dir / "z.png").string(), blank));
+    ASSERT_TRUE(cv::imwrite((dir / "t.png").string(), blank));
+    json doc = json::parse(toJson(makeFigure()));
+    doc["size"] = {4096, 4096};
+    doc["texture"] = "t.png";
+    doc["mask"] = "z.png";
+    doc["segments"] = json::array();
+    for (int i = 0; i < 40; ++i) {
+        doc["segments"].push_back({{"id", i}, {"parent", -1}, {"dir", "none"}, {"mask", "z.png"}});
+    }
+    doc["parts"] = json::array();
+    std::ofstream(dir / "annotations.json") << doc.dump();
+    const auto a = load(dir);
+    ASSERT_FALSE(a);
+    EXPECT_EQ(a.error().code, Errc::TooLarge) << a.error().message;
+    EXPECT_NE(a.error().message.find("together are more than"), std::string::npos)
+        << a.error().message;
+    std::filesystem::remove_all(dir);
+}
+
 TEST(Document, LoadOfAMissingFolderSaysSo) {
     const auto r = load("/nonexistent/puppet/dir");
     ASSERT_FALSE(r);

@@ -581,13 +581,24 @@ Result<Annotation> load(const std::filesystem::path& dir) {
     }
     std::ostringstream ss;
     ss << in.rdbuf();
-    const ImageReader reader = [&dir](const std::string& file) -> Result<cv::Mat> {
-        auto img = image::decodeImageFile(dir / file, cv::IMREAD_UNCHANGED,
-                                          {kMaxImageSide, kMaxImageFileBytes});
+    std::uint64_t pixelsLeft = kMaxDocumentPixels;
+    const ImageReader reader = [&dir, &pixelsLeft](const std::string& file) -> Result<cv::Mat> {
+        const std::uint64_t perFile = std::uint64_t{kMaxImageSide} * kMaxImageSide;
+        image::DecodeLimits limits;
+        limits.maxSide = kMaxImageSide;
+        limits.maxPixels = std::min(perFile, pixelsLeft);
+        limits.maxFileBytes = kMaxImageFileBytes;
+        auto img = image::decodeImageFile(dir / file, cv::IMREAD_UNCHANGED, limits);
         if (!img) {
+            if (img.error().code == Errc::TooLarge && pixelsLeft < perFile) {
+                return fail(Errc::TooLarge,
+                            "'" + file + "': the document's images together are more than " +
+                                std::to_string(kMaxDocumentPixels / 1000000) + " megapixels");
+            }
             const Errc code = img.error().code == Errc::BadImage ? Errc::Corrupt : img.error().code;
             return fail(code, "'" + file + "': " + img.error().message);
         }
+        pixelsLeft -= std::min<std::uint64_t>(pixelsLeft, img->total());
         return img;
     };
     auto a = parseDocument(ss.str(), reader);

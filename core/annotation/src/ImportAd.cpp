@@ -29,7 +29,11 @@ std::string joinNames(const std::vector<std::string>& v, std::size_t max = 8) {
 }
 
 Result<cv::Mat> readImage(const std::filesystem::path& p, int flags) {
-    auto img = image::decodeImageFile(p, flags, {kMaxImageSide, kMaxImageFileBytes});
+    image::DecodeLimits limits;  // (a brace list once put the byte limit in maxPixels)
+    limits.maxSide = kMaxImageSide;
+    limits.maxPixels = std::uint64_t{kMaxImageSide} * kMaxImageSide;
+    limits.maxFileBytes = kMaxImageFileBytes;
+    auto img = image::decodeImageFile(p, flags, limits);
     if (!img && img.error().code == Errc::BadImage) {
         return fail(Errc::Corrupt, img.error().message);
     }

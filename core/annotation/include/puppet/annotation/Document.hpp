@@ -4,6 +4,7 @@
 // DIR/annotations.json plus PNG files it names (texture, figure mask, one per segment and part).
 // Loading validates everything and says exactly what is wrong; saving refuses an invalid document.
 
+#include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -24,6 +25,9 @@ inline constexpr std::string_view kFormatName = "puppet-annotation";
 inline constexpr std::size_t kMaxJsonBytes = 4u << 20;
 inline constexpr std::size_t kMaxImageFileBytes = 128u << 20;
 inline constexpr int kMaxImageSide = 8192;
+// All of a document's images together (texture, masks), decoded: a few KB of blank PNGs once
+// declared 320 masks of 4096 x 4096 and took 5.5 GB before the first check refused them.
+inline constexpr std::uint64_t kMaxDocumentPixels = std::uint64_t{1} << 29;
 inline constexpr int kMaxSegments = 64;
 inline constexpr int kMaxSegmentId = 32767;  // the rig keeps a triangle's segment in 16 bits
 inline constexpr int kMaxParts = 256;
