@@ -1248,23 +1248,43 @@ bool Kiosk::Impl::newPageUnderCamera() const {
 void Kiosk::Impl::onButton(const drivers::ButtonEvent& e) {
     const Button b = button(e.name);
     touched();
+    // A release or long press belongs to the state its press began in: a child holding the
+    // big button through the capture had its long press open the helper's check screen in
+    // the show that followed.
+    const bool pressedHere = e.time - e.held >= stateSince;
     if (e.action == drivers::ButtonAction::Release) {
+        bool inCombo = false;
         if (b == Button::Next) {
             nextHeld = false;
+            inCombo = nextInCombo;
         } else if (b == Button::Turn) {
             turnHeld = false;
+            inCombo = turnInCombo;
         } else if (b == Button::Play) {
             playHeld = false;
         }
         if (comboArmed && !nextHeld && !turnHeld) {
             comboArmed = false;
-            if (state == State::Show) {
+            if (state == State::Show && comboSince >= stateSince) {
                 enterCheck("helper: turn and next together");
+            }
+            return;
+        }
+        // The show's buttons act when they are let go: a long press (the check screen) or the
+        // combo is then not also a clip or a quarter turn.
+        if (state == State::Show && pressedHere && !e.wasLongPress && !inCombo) {
+            if (b == Button::Play || b == Button::Next) {
+                nextClip();
+            } else if (b == Button::Turn) {
+                turnView();
             }
         }
         return;
     }
     if (e.action == drivers::ButtonAction::LongPress) {
+        if (!pressedHere) {
+            return;
+        }
         if (b == Button::Play && state == State::Show) {
             enterCheck("helper: long press on play");
         } else if (b == Button::Play && state == State::Staff && staff.focus == 1) {
@@ -1276,14 +1296,17 @@ void Kiosk::Impl::onButton(const drivers::ButtonEvent& e) {
     // Press.
     if (b == Button::Next) {
         nextHeld = true;
+        nextInCombo = false;
     } else if (b == Button::Turn) {
         turnHeld = true;
+        turnInCombo = false;
     } else if (b == Button::Play) {
         playHeld = true;
     }
     if (nextHeld && turnHeld) {
         comboSince = e.time;  // the later of the two presses (edge time, not delivery)
         comboArmed = true;
+        nextInCombo = turnInCombo = true;
         return;
     }
     switch (state) {
@@ -1314,16 +1337,9 @@ void Kiosk::Impl::onButton(const drivers::ButtonEvent& e) {
             checkButton(b);
             break;
         case State::Show:
-            if (b == Button::Play) {
-                if (newPageUnderCamera()) {
-                    capture("play pressed with a new page under the camera");
-                } else {
-                    nextClip();
-                }
-            } else if (b == Button::Next) {
-                nextClip();
-            } else if (b == Button::Turn) {
-                turnView();
+            // A new drawing is photographed at once; the rest acts on release (above).
+            if (b == Button::Play && newPageUnderCamera()) {
+                capture("play pressed with a new page under the camera");
             }
             break;
         case State::Problem:
@@ -1373,9 +1389,17 @@ void Kiosk::Impl::onGesture(const drivers::Gesture& raw) {
     fix(g.startX, g.startY);
     const float w = static_cast<float>(dev.display->width());
     const float h = static_cast<float>(dev.display->height());
+    using K = drivers::GestureKind;
+    // Where a touch is the big button (attract, scan, problem), a slow press or a small slide
+    // counts as a tap: young children press slowly, and those did nothing at all. Not in the
+    // staff corner, whose 3 s hold would otherwise start a capture first.
+    const bool inCorner = raw.startX < 96 && raw.startY < 96;
+    const bool press =
+        g.kind == K::Tap || (!inCorner && (g.kind == K::LongPress || g.kind == K::DragEnd));
+    const bool touchedHere = g.time - g.duration >= stateSince;
     switch (state) {
         case State::Attract:
-            if (g.kind == drivers::GestureKind::Tap) {
+            if (press) {
                 drivers::ButtonEvent e;
                 e.name = "play";
                 e.action = drivers::ButtonAction::Press;
@@ -1384,7 +1408,7 @@ void Kiosk::Impl::onGesture(const drivers::Gesture& raw) {
             }
             break;
         case State::Scan:
-            if (g.kind == drivers::GestureKind::Tap) {
+            if (press) {
                 capture("tap");
             }
             break;
@@ -1402,13 +1426,13 @@ void Kiosk::Impl::onGesture(const drivers::Gesture& raw) {
                 } else if (std::hypot(g.x - (w - r * 1.3f), g.y - (h - r * 1.3f)) < r * 1.2f) {
                     nextClip();
                 }
-            } else if (g.kind == drivers::GestureKind::LongPress && g.x > w * 0.25f &&
-                       g.x < w * 0.75f) {
+            } else if (g.kind == drivers::GestureKind::LongPress && touchedHere &&
+                       g.x > w * 0.25f && g.x < w * 0.75f) {
                 enterCheck("helper: long press on the character");
             }
             break;
         case State::Problem:
-            if (g.kind == drivers::GestureKind::Tap) {
+            if (press && touchedHere) {
                 drivers::ButtonEvent e;
                 e.name = "play";
                 e.action = drivers::ButtonAction::Press;

@@ -306,6 +306,8 @@ struct Kiosk::Impl {
     CheckState check;
     StaffState staff;
     bool nextHeld = false, turnHeld = false, playHeld = false;
+    // Next and turn pressed together (the helper's combo): their releases do nothing else.
+    bool nextInCombo = false, turnInCombo = false;
     Instant cornerDownAt{};
     bool cornerDown = false;
     std::array<double, 6> touchCorrection{1, 0, 0, 0, 1, 0};  // staff calibration, screen px

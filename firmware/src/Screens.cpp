@@ -160,7 +160,9 @@ void Kiosk::Impl::drawScan(float w, float h) {
     }
     const glm::vec2 bc{w - 70 * u, h - 70 * u};
     drawButtonHint(Button::Play, bc, 46 * u, t, true);
-    if (page.page && page.ink && opt.board.kiosk.autoCapture) {
+    // The ring runs down only where the photo will be taken by itself (never for a page
+    // running out of the frame: it ran out, and then nothing happened).
+    if (page.page && page.ink && !page.cutOff && opt.board.kiosk.autoCapture) {
         const double held =
             std::chrono::duration<double, std::milli>(now() - std::max(steadySince, stateSince))
                 .count();

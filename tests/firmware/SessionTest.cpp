@@ -718,6 +718,63 @@ TEST(KioskSession, AJointHeldStillForHalfAMinuteIsKeptAndTheShowGoesOn) {
     ASSERT_NE(show, nullptr) << "stuck on the check screen:\n" << s.dump();
 }
 
+TEST(KioskSession, APressHeldThroughTheCaptureIsNotALongPressInTheShow) {
+    // A child holds the big button: its press takes the photo, and its long press (800 ms on)
+    // once opened the helper's check screen in the show that had begun by then.
+    ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
+    const Session s = runSession("0 camera show " + asset("demo-drawing.png").string() +
+                                     "\n1000 button play press\n2500 button play release\n"
+                                     "6000 quit\n",  // before the show's own next clip
+                                 freshDir("held-play"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    ASSERT_NE(s.find("show", "first frame"), nullptr) << s.dump();
+    EXPECT_EQ(s.find("check"), nullptr) << s.dump();
+    EXPECT_EQ(s.count("show", "clip "), 1u) << "the release is not a next clip either:\n"
+                                            << s.dump();
+}
+
+TEST(KioskSession, TheShowsHelperGesturesDoOnlyTheirOwnThing) {
+    // A long press on play, or turn and next together, opens the check screen: the press that
+    // began it was also taken as a next clip or a quarter turn.
+    ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
+    const std::string start =
+        "0 camera show " + asset("demo-drawing.png").string() + "\n" + press(500);
+    const Session lp = runSession(start +
+                                      "5000 button play press\n6500 button play release\n"
+                                      "9000 quit\n",
+                                  freshDir("show-long-press"), framesOff());
+    ASSERT_EQ(lp.exitCode, 0) << lp.dump();
+    const KioskEvent* check = lp.find("check", "helper: long press on play");
+    ASSERT_NE(check, nullptr) << lp.dump();
+    EXPECT_EQ(lp.count("show", "clip "), 1u) << "only the show's first clip:\n" << lp.dump();
+    const Session combo = runSession(start +
+                                         "5000 button turn press\n5200 button next press\n"
+                                         "5400 button next release\n5500 button turn release\n"
+                                         "9000 quit\n",
+                                     freshDir("show-combo"), framesOff());
+    ASSERT_EQ(combo.exitCode, 0) << combo.dump();
+    ASSERT_NE(combo.find("check", "helper: turn and next together"), nullptr) << combo.dump();
+    EXPECT_EQ(combo.find("show", "quarter turn"), nullptr) << combo.dump();
+    EXPECT_EQ(combo.count("show", "clip "), 1u) << combo.dump();
+    // A short press still does what it says, when let go.
+    const Session quick =
+        runSession(start + press(5000, "turn") + press(6000, "next") + "9000 quit\n",
+                   freshDir("show-quick"), framesOff());
+    ASSERT_EQ(quick.exitCode, 0) << quick.dump();
+    EXPECT_NE(quick.find("show", "quarter turn"), nullptr) << quick.dump();
+    EXPECT_EQ(quick.count("show", "clip "), 2u) << quick.dump();
+}
+
+TEST(KioskSession, ASlowPressOnTheScreenTakesThePhoto) {
+    // Young children press slowly: a 500 ms touch is no tap, and did nothing at all.
+    ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
+    const Session s = runSession("0 camera show " + asset("demo-drawing.png").string() +
+                                     "\n1000 touch hold 400 240 900\n8000 quit\n",
+                                 freshDir("slow-touch"), framesOff());
+    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    EXPECT_NE(s.find("capture"), nullptr) << s.dump();
+}
+
 TEST(KioskSession, ACorrectionLeftForTheStaffScreenIsSaved) {
     // A helper corrects the figure on the check screen, then opens the staff screen instead of
     // playing: the correction goes into the child's gallery entry all the same.
