@@ -2,8 +2,10 @@ puppet_test(triangulate_tests LABEL unit
   SOURCES TriangulateTest.cpp
   DEPS puppet::triangulate glm::glm)
 puppet_test(rig_tests LABEL unit
-  SOURCES RigTest.cpp RigFileTest.cpp RealRigTest.cpp
+  SOURCES RigTest.cpp RigFileTest.cpp RealRigTest.cpp TextureFillTest.cpp
   DEPS puppet::rig puppet::annotation)
+# The builder's own helpers (TextureFillTest).
+target_include_directories(rig_tests PRIVATE ${PROJECT_SOURCE_DIR}/core/rig/src)
 # The shipped command line on a synthetic annotation folder.
 if(TARGET puppet AND PUPPET_BUILD_TESTS)
   puppet_test(rig_cli_tests LABEL integration

@@ -623,37 +623,10 @@ private:
             if (detail::regularizeMask(v.mask, added) == 0) {
                 continue;
             }
-            for (const cv::Point& p : added) {
-                // The colour of the pixel's mask neighbours.
-                cv::Vec4d f(0, 0, 0, 0), b(0, 0, 0, 0);
-                int n = 0;
-                std::int16_t seg = -1;
-                for (int k = 0; k < 4; ++k) {
-                    const cv::Point q = p + cv::Point(k == 0   ? -1
-                                                      : k == 1 ? 1
-                                                               : 0,
-                                                      k == 2   ? -1
-                                                      : k == 3 ? 1
-                                                               : 0);
-                    if (q.x < 0 || q.y < 0 || q.x >= v.mask.cols || q.y >= v.mask.rows ||
-                        !v.mask(q) || q == p) {
-                        continue;
-                    }
-                    f += cv::Vec4d(v.front(q)[0], v.front(q)[1], v.front(q)[2], 255);
-                    b += cv::Vec4d(v.back(q)[0], v.back(q)[1], v.back(q)[2], 255);
-                    seg = v.segment(q);
-                    ++n;
-                }
-                if (n > 0) {
-                    for (int ch = 0; ch < 3; ++ch) {
-                        v.front(p)[ch] = cv::saturate_cast<std::uint8_t>(f[ch] / n);
-                        v.back(p)[ch] = cv::saturate_cast<std::uint8_t>(b[ch] / n);
-                    }
-                }
-                v.front(p)[3] = 255;
-                v.back(p)[3] = 255;
-                v.segment(p) = seg;
-            }
+            // (The variant's own average once took in added pixels without a colour yet:
+            // dark and paper-coloured specks on reflected feet.)
+            cv::Mat4b* const images[] = {&v.front, &v.back};
+            detail::fillAddedPixels(v.mask, added, images, v.segment);
             r_.notes.push_back(std::string(name(vi.side)) + " view: added " +
                                std::to_string(added.size()) + " pixel(s) to thin parts of a mask");
         }

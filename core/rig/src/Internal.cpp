@@ -201,6 +201,64 @@ cv::Mat1b dilatePx(const cv::Mat1b& mask, int px) {
     return out;
 }
 
+void fillAddedPixels(const cv::Mat1b& mask, const std::vector<cv::Point>& added,
+                     std::span<cv::Mat4b* const> images, cv::Mat1s& segment) {
+    std::vector<cv::Point> pending = added;
+    for (const cv::Point& p : pending) {
+        for (cv::Mat4b* im : images) {
+            (*im)(p)[3] = 0;  // no colour yet: not a source for its neighbours
+        }
+    }
+    std::vector<cv::Vec3d> sum(images.size());
+    for (int pass = 0; pass < 8 && !pending.empty(); ++pass) {
+        std::vector<cv::Point> left;
+        std::vector<cv::Point> done;
+        for (const cv::Point& p : pending) {
+            std::fill(sum.begin(), sum.end(), cv::Vec3d(0, 0, 0));
+            int n = 0;
+            for (const cv::Point d :
+                 {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1), cv::Point(0, 1),
+                  cv::Point(-1, -1), cv::Point(1, 1), cv::Point(-1, 1), cv::Point(1, -1)}) {
+                const cv::Point q = p + d;
+                if (q.x < 0 || q.y < 0 || q.x >= mask.cols || q.y >= mask.rows || !mask(q) ||
+                    (*images[0])(q)[3] == 0) {
+                    continue;
+                }
+                for (std::size_t i = 0; i < images.size(); ++i) {
+                    const cv::Vec4b c = (*images[i])(q);
+                    sum[i] += cv::Vec3d(c[0], c[1], c[2]);
+                }
+                segment(p) = segment(q);
+                ++n;
+            }
+            if (n == 0) {
+                left.push_back(p);
+                continue;
+            }
+            for (std::size_t i = 0; i < images.size(); ++i) {
+                const cv::Vec3d c = sum[i] / n;
+                (*images[i])(p) = cv::Vec4b(cv::saturate_cast<std::uint8_t>(c[0]),
+                                            cv::saturate_cast<std::uint8_t>(c[1]),
+                                            cv::saturate_cast<std::uint8_t>(c[2]), 0);
+            }
+            done.push_back(p);
+        }
+        // A pass's pixels become sources for the next pass only (the fill does not run along
+        // a row within one pass).
+        for (const cv::Point& p : done) {
+            for (cv::Mat4b* im : images) {
+                (*im)(p)[3] = 255;
+            }
+        }
+        pending = std::move(left);
+    }
+    for (const cv::Point& p : pending) {
+        for (cv::Mat4b* im : images) {
+            (*im)(p)[3] = 255;
+        }
+    }
+}
+
 void inpaintRgb(cv::Mat4b& rgba, const cv::Mat1b& hole, int radius) {
     const cv::Rect box = maskBox(hole);
     if (box.empty()) {
@@ -213,7 +271,20 @@ void inpaintRgb(cv::Mat4b& rgba, const cv::Mat1b& hole, int radius) {
     cv::Mat3b bgr, filled;
     cv::cvtColor(rgba(work), bgr, cv::COLOR_BGRA2BGR);
     const cv::Mat1b h = hole(work);
-    cv::inpaint(bgr, h, filled, radius, cv::INPAINT_TELEA);
+    // Colour comes from the figure only: the pixels outside it (alpha 0: paper, or black where
+    // the view grew past the page) are unknown too, else a hole at the figure's edge filled
+    // with a dark or paper-white smear. Only the hole is written back.
+    cv::Mat1b unknown(h.size());
+    for (int y = 0; y < work.height; ++y) {
+        const cv::Vec4b* in = rgba.ptr<cv::Vec4b>(work.y + y) + work.x;
+        const std::uint8_t* hr = h.ptr<std::uint8_t>(y);
+        std::uint8_t* ur = unknown.ptr<std::uint8_t>(y);
+        for (int x = 0; x < work.width; ++x) {
+            ur[x] = hr[x] != 0 || in[x][3] == 0 ? 255 : 0;
+        }
+    }
+    const bool figureAround = cv::countNonZero(unknown) < static_cast<int>(unknown.total());
+    cv::inpaint(bgr, figureAround ? unknown : h, filled, radius, cv::INPAINT_TELEA);
     for (int y = 0; y < work.height; ++y) {
         const std::uint8_t* hr = h.ptr<std::uint8_t>(y);
         const cv::Vec3b* fr = filled.ptr<cv::Vec3b>(y);

@@ -4,6 +4,7 @@
 
 #include <array>
 #include <map>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -91,6 +92,13 @@ int joinPinches(cv::Mat1b& mask, std::vector<cv::Point>& added);
 // the same pixel centres twice: they are thickened to 3 x 3, then pinches joined. The pixels
 // added are listed; returns their number.
 int regularizeMask(cv::Mat1b& mask, std::vector<cv::Point>& added);
+
+// Gives the `added` mask pixels the mean colour of their 8 mask neighbours that have one (alpha
+// of images[0] set), in passes until every added pixel has one (added pixels may neighbour
+// each other), and the segment of such a neighbour. Each of `images` (front, back, ...) is
+// averaged the same way; alpha becomes 255.
+void fillAddedPixels(const cv::Mat1b& mask, const std::vector<cv::Point>& added,
+                     std::span<cv::Mat4b* const> images, cv::Mat1s& segment);
 
 struct MeshRequest {
     const cv::Mat1b* mask = nullptr;  // local px

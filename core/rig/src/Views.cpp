@@ -271,39 +271,8 @@ private:
     void regularize() {
         std::vector<cv::Point> added;
         detail::regularizeMask(v_.mask, added);
-        // Added pixels may neighbour each other: fill from labelled neighbours until done.
-        std::vector<cv::Point> pending = added;
-        for (int pass = 0; pass < 8 && !pending.empty(); ++pass) {
-            std::vector<cv::Point> left;
-            for (const cv::Point& p : pending) {
-                cv::Vec3d c(0, 0, 0);
-                int n = 0;
-                for (const cv::Point d :
-                     {cv::Point(-1, 0), cv::Point(1, 0), cv::Point(0, -1), cv::Point(0, 1),
-                      cv::Point(-1, -1), cv::Point(1, 1), cv::Point(-1, 1), cv::Point(1, -1)}) {
-                    const cv::Point q = p + d;
-                    if (q.x < 0 || q.y < 0 || q.x >= v_.mask.cols || q.y >= v_.mask.rows ||
-                        !v_.mask(q) || v_.rgba(q)[3] == 0) {
-                        continue;
-                    }
-                    c += cv::Vec3d(v_.rgba(q)[0], v_.rgba(q)[1], v_.rgba(q)[2]);
-                    v_.segment(p) = v_.segment(q);
-                    ++n;
-                }
-                if (n == 0) {
-                    left.push_back(p);
-                    continue;
-                }
-                c /= n;
-                v_.rgba(p) = cv::Vec4b(cv::saturate_cast<std::uint8_t>(c[0]),
-                                       cv::saturate_cast<std::uint8_t>(c[1]),
-                                       cv::saturate_cast<std::uint8_t>(c[2]), 255);
-            }
-            pending = std::move(left);
-        }
-        for (const cv::Point& p : pending) {
-            v_.rgba(p)[3] = 255;
-        }
+        cv::Mat4b* const images[] = {&v_.rgba};
+        detail::fillAddedPixels(v_.mask, added, images, v_.segment);
     }
 
     // Spec 2.2 step 2: the segment, its child segments, its parts and its keypoints.
