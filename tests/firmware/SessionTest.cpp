@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <optional>
 #include <regex>
 #include <sstream>
 #include <string>
@@ -671,21 +672,30 @@ TEST(KioskSession, AJointHeldAndLetGoOnTheCheckScreenDoesNotHoldTheKiosk) {
     EXPECT_LT(show->tMs, 5900 + 8000 + 3000) << "within the check timeout of the last touch";
 }
 
-// The torso edit's drag with the finger held still at its end for `holdMs` before it lifts.
-std::string heldDrag(const TorsoEdit& e, int holdMs) {
-    return e.drag.substr(0, e.drag.size() - 1) + " " + std::to_string(holdMs) + "\n";
+// The torso edit at 6000 ms with the finger held still at the drag's end for `holdMs` before
+// it lifts, the session quitting at `quitMs`; nullopt (with a failure) when no check screen.
+std::optional<Session> heldTorsoDrag(const std::string& name, int holdMs, int quitMs) {
+    const auto dir = freshDir(name);
+    const TorsoEdit e = torsoEdit(dir / "probe", 6000);
+    if (e.drag.empty()) {
+        ADD_FAILURE() << e.probe.dump();
+        return std::nullopt;
+    }
+    const std::string drag =
+        e.drag.substr(0, e.drag.size() - 1) + " " + std::to_string(holdMs) + "\n";
+    Session s =
+        runSession(e.start + drag + std::to_string(quitMs) + " quit\n", dir / "edit", framesOff());
+    EXPECT_EQ(s.exitCode, 0) << s.dump();
+    return s;
 }
 
 TEST(KioskSession, AJointHeldPastTheCheckTimeoutIsTakenWhenTheFingerLifts) {
     // A child drags the torso and keeps the finger on it, looking, for longer than the check
     // screen's timeout: the show must not start from under the finger and lose the correction.
     ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
-    const auto dir = freshDir("held-drag");
-    const TorsoEdit e = torsoEdit(dir / "probe", 6000);
-    ASSERT_FALSE(e.drag.empty()) << e.probe.dump();
-    const Session s =
-        runSession(e.start + heldDrag(e, 12000) + "32000 quit\n", dir / "edit", framesOff());
-    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const auto held = heldTorsoDrag("held-drag", 12000, 32000);
+    ASSERT_TRUE(held);
+    const Session& s = *held;
     const KioskEvent* moved = s.find("check", "correction: joint torso moved");
     ASSERT_NE(moved, nullptr) << s.dump();
     EXPECT_GE(moved->tMs, 6000 + 12000) << "taken when the finger lifted";
@@ -702,12 +712,9 @@ TEST(KioskSession, AJointHeldStillForHalfAMinuteIsKeptAndTheShowGoesOn) {
     // A contact that stays on the glass (a drop of water, a faulty panel, a child who left
     // mid-drag) holds the check screen 30 s at most: the joint stays where it was held.
     ASSERT_TRUE(fs::exists(asset("demo-drawing.png")));
-    const auto dir = freshDir("stuck-drag");
-    const TorsoEdit e = torsoEdit(dir / "probe", 6000);
-    ASSERT_FALSE(e.drag.empty()) << e.probe.dump();
-    const Session s =
-        runSession(e.start + heldDrag(e, 120000) + "60000 quit\n", dir / "edit", framesOff());
-    ASSERT_EQ(s.exitCode, 0) << s.dump();
+    const auto held = heldTorsoDrag("stuck-drag", 120000, 60000);
+    ASSERT_TRUE(held);
+    const Session& s = *held;
     const KioskEvent* moved = s.find("check", "held still for");
     ASSERT_NE(moved, nullptr) << s.dump();
     EXPECT_NE(moved->detail.find("correction: joint torso moved"), std::string::npos)

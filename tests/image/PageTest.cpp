@@ -239,8 +239,8 @@ TEST(Page, ATemplateCutByTheFrameIsPaperOnlyWhereThePhotoSawIt) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Page, TemplateSheet, ::testing::Values(a4Layout(), letterLayout()),
-                         [](const auto& info) {
-                             return std::string(info.param.ids[0] == 0 ? "A4" : "Letter");
+                         [](const ::testing::TestParamInfo<TemplateLayout>& sheet) {
+                             return std::string(sheet.param.ids[0] == 0 ? "A4" : "Letter");
                          });
 
 TEST(Lighting, UnevenLightAndShadowsBecomeWhitePaper) {

@@ -204,9 +204,9 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
     fig.box = cv::boundingRect(mask);
     {
         cv::Mat1b near;
-        const int r = std::max(3, side / 50);
+        const int nearPx = std::max(3, side / 50);
         cv::dilate(mask, near,
-                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * r + 1, 2 * r + 1}));
+                   cv::getStructuringElement(cv::MORPH_ELLIPSE, {2 * nearPx + 1, 2 * nearPx + 1}));
         const cv::Mat1b around = valid.empty() ? eval(~near) : eval(valid & ~near);
         const int aroundPixels = cv::countNonZero(around);
         fig.inkAround =

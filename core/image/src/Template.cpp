@@ -269,12 +269,12 @@ std::optional<Page> registerSheet(const cv::Mat3b& image, const Markers& markers
     if (page.cutOff) {
         // Only what the photo saw is paper: the rectified page repeats the photo's edge beyond
         // it, and a stroke crossing the edge became a streak to the sheet's side.
-        cv::Mat1b seen;
+        cv::Mat1b inPhoto;
         cv::Mat1b frame(image.size(), std::uint8_t{255});
-        cv::warpPerspective(frame, seen, cv::Mat(page.pageToImage), page.size,
+        cv::warpPerspective(frame, inPhoto, cv::Mat(page.pageToImage), page.size,
                             cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, 0);
-        cv::erode(seen, seen, cv::Mat(), {-1, -1}, rim);
-        page.paper &= seen;
+        cv::erode(inPhoto, inPhoto, cv::Mat(), {-1, -1}, rim);
+        page.paper &= inPhoto;
     }
     return page;
 }
