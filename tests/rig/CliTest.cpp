@@ -106,8 +106,9 @@ TEST_F(RigCli, ARigNeverOverwritesADrawingOrItsAnnotation) {
               2);
     EXPECT_NE(out.find("must end in .rig"), std::string::npos) << out;
     std::ifstream photo(dir / "photo.png", std::ios::binary);
-    std::string kept((std::istreambuf_iterator<char>(photo)), std::istreambuf_iterator<char>());
-    EXPECT_EQ(kept, "the child's photo");
+    std::stringstream kept;
+    kept << photo.rdbuf();
+    EXPECT_EQ(kept.str(), "the child's photo");
     EXPECT_EQ(
         run("rig " + (dir / "ann").string() + " -o " + (dir / "ann" / "annotations.json").string(),
             &out),
