@@ -35,6 +35,37 @@ TEST(CameraDecode, MjpegOfARealDrawingDecodesToItsSizeAndContent) {
     EXPECT_GT(cv::PSNR(bgr, frame), 35.0);
 }
 
+TEST(CameraDecode, AnMjpegHeaderDeclaringBillionsOfPixelsIsRefusedNotThrown) {
+    // With no negotiated size to compare, OpenCV's own limit threw out of the decoder.
+    std::vector<std::uint8_t> jpeg;
+    ASSERT_TRUE(cv::imencode(".jpg", cv::Mat3b(8, 8, cv::Vec3b(40, 80, 120)), jpeg));
+    std::size_t sof = 0;
+    for (std::size_t i = 0; i + 8 < jpeg.size(); ++i) {
+        if (jpeg[i] == 0xff && jpeg[i + 1] == 0xc0) {
+            sof = i;
+            break;
+        }
+    }
+    ASSERT_NE(sof, 0u) << "no baseline SOF in the encoded frame";
+    for (std::size_t k : {sof + 5, sof + 7}) {  // height, width: 65500 each
+        jpeg[k] = 0xff;
+        jpeg[k + 1] = 0xdc;
+    }
+    cv::Mat bgr;
+    Status st;
+    EXPECT_NO_THROW(st = decodeFrame(PixelFormat::Mjpeg, jpeg, 0, 0, 0, bgr));
+    EXPECT_FALSE(st);
+    // Under OpenCV's limit but far beyond a camera (a 2.3 GB allocation): refused before it.
+    for (std::size_t k : {sof + 5, sof + 7}) {  // 30000 x 30000
+        jpeg[k] = 0x75;
+        jpeg[k + 1] = 0x30;
+    }
+    EXPECT_NO_THROW(st = decodeFrame(PixelFormat::Mjpeg, jpeg, 0, 0, 0, bgr));
+    ASSERT_FALSE(st);
+    EXPECT_NE(st.error().message.find("more than a camera gives"), std::string::npos)
+        << st.error().message;
+}
+
 TEST(CameraDecode, YuyvOfARealDrawingRoundTripsThroughBt601) {
     PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char4/original_img.png");
     const cv::Mat frame = realFrame(photo, 640, 480);

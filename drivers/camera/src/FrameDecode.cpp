@@ -107,6 +107,10 @@ Status decodeFrame(PixelFormat format, std::span<const std::uint8_t> bytes, int 
                 return fail(Errc::Corrupt, "the MJPEG frame: " + size.error().message);
             }
             const auto [w, h] = *size;
+            if (static_cast<long long>(w) * h > kMaxFramePixels) {
+                return fail(Errc::Corrupt, "the MJPEG frame declares " + std::to_string(w) + "x" +
+                                               std::to_string(h) + " px, more than a camera gives");
+            }
             if ((width > 0 && w != width) || (height > 0 && h != height)) {
                 return fail(Errc::Corrupt, "the MJPEG frame is " + std::to_string(w) + "x" +
                                                std::to_string(h) + ", not the negotiated " +
@@ -118,7 +122,14 @@ Status decodeFrame(PixelFormat format, std::span<const std::uint8_t> bytes, int 
                 markLastRow(bgr);
             }
             const cv::Mat buf(1, static_cast<int>(bytes.size()), CV_8UC1, data);
-            cv::imdecode(buf, cv::IMREAD_COLOR, &bgr);
+            try {
+                cv::imdecode(buf, cv::IMREAD_COLOR, &bgr);
+            } catch (const cv::Exception& e) {
+                // A header OpenCV refuses (more pixels than it decodes): a damaged frame, not a
+                // reason to stop the kiosk (found by mjpeg_fuzzer).
+                return fail(Errc::Corrupt,
+                            std::string("the MJPEG frame does not decode: ") + e.what());
+            }
             if (bgr.empty() || bgr.rows != h || bgr.cols != w || (reused && lastRowMarked(bgr))) {
                 return fail(Errc::Corrupt, "the MJPEG frame (" + std::to_string(bytes.size()) +
                                                " bytes) does not decode");

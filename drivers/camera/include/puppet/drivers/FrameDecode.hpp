@@ -28,7 +28,9 @@ const char* name(PixelFormat format);
 Status checkJpeg(std::span<const std::uint8_t> bytes);
 
 // `stride` is bytes per row (0: tightly packed). MJPEG must decode to width x height when those
-// are given (non-zero). Failures: Errc::Corrupt (bad data), Errc::InvalidArgument (sizes).
+// are given (non-zero), else to at most kMaxFramePixels. Failures: Errc::Corrupt (bad data),
+// Errc::InvalidArgument (sizes).
+inline constexpr long long kMaxFramePixels = 64LL << 20;  // beyond any camera's still
 Status decodeFrame(PixelFormat format, std::span<const std::uint8_t> bytes, int width, int height,
                    int stride, cv::Mat& bgr);
 
