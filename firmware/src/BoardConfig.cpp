@@ -1,11 +1,14 @@
+#include <cmath>
 #include <cstdlib>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
 
 #include <puppet/base/Text.hpp>
+#include <puppet/drivers/TouchCalibration.hpp>
 #include <puppet/firmware/BoardConfig.hpp>
 
 namespace puppet::firmware {
@@ -14,11 +17,13 @@ namespace {
 
 using nlohmann::json;
 
-// Reads one object's keys, refusing unknown ones so that a typo in a board file is an error
-// instead of a silently ignored setting.
+// Reads one object's keys. An unknown key is a warning, not an error (as systemd treats its
+// unit files): a key from a newer firmware, met after a rollback, or a misspelt one must not
+// stop the kiosk; the warning reaches the log and the staff screen, naming the key.
 class Obj {
 public:
-    Obj(const json& j, std::string path) : j_(j), path_(std::move(path)) {}
+    Obj(const json& j, std::string path, std::vector<std::string>& warnings)
+        : j_(j), path_(std::move(path)), warnings_(warnings) {}
 
     Status check(std::initializer_list<std::string_view> allowed) const {
         if (!j_.is_object()) {
@@ -30,14 +35,16 @@ public:
                 ok = ok || a == k;
             }
             if (!ok) {
-                return fail(Errc::ParseError, where(k) + "unknown key");
+                warnings_.push_back(where(k) + "unknown key, ignored (misspelt, or meant for " +
+                                    "another firmware version?)");
             }
         }
         return {};
     }
     bool has(const char* k) const { return j_.contains(k); }
     const json& at(const char* k) const { return j_.at(k); }
-    Obj sub(const char* k) const { return Obj(j_.at(k), key(k)); }
+    Obj sub(const char* k) const { return Obj(j_.at(k), key(k), warnings_); }
+    Obj child(const json& j, std::string path) const { return Obj(j, std::move(path), warnings_); }
 
     template <class T>
     Status get(const char* k, T& out) const {
@@ -58,11 +65,25 @@ public:
                     if (!v.is_number_integer()) {
                         return fail(Errc::ParseError, where(k) + "must be a whole number");
                     }
-                    if constexpr (std::is_unsigned_v<T>) {
-                        if (v.get<std::int64_t>() < 0) {
-                            return fail(Errc::ParseError, where(k) + "must not be negative");
+                    // Checked before narrowing: 4294967396 must not pass as 100.
+                    if (v.is_number_unsigned()) {
+                        if (v.get<std::uint64_t>() >
+                            static_cast<std::uint64_t>(std::numeric_limits<T>::max())) {
+                            return fail(Errc::ParseError, where(k) + "is too large");
+                        }
+                    } else {
+                        const auto i = v.get<std::int64_t>();
+                        if constexpr (std::is_unsigned_v<T>) {
+                            if (i < 0) {
+                                return fail(Errc::ParseError, where(k) + "must not be negative");
+                            }
+                        } else if (i < static_cast<std::int64_t>(std::numeric_limits<T>::min()) ||
+                                   i > static_cast<std::int64_t>(std::numeric_limits<T>::max())) {
+                            return fail(Errc::ParseError, where(k) + "is out of range");
                         }
                     }
+                } else if (!std::isfinite(v.get<double>())) {
+                    return fail(Errc::ParseError, where(k) + "must be a finite number");
                 }
             } else if constexpr (std::is_same_v<T, std::string>) {
                 if (!v.is_string()) {
@@ -110,6 +131,7 @@ public:
 private:
     const json& j_;
     std::string path_;
+    std::vector<std::string>& warnings_;
 };
 
 #define PUPPET_TRY(expr)                        \
@@ -294,7 +316,7 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
 
     BoardConfig c;
     c.folder = folder;
-    Obj top(root, "");
+    Obj top(root, "", c.warnings);
     PUPPET_TRY(top.check({"board", "description", "assets", "log_file", "display", "camera",
                           "buttons", "touch", "storage", "kiosk"}));
     PUPPET_TRY(top.get("board", c.name));
@@ -325,6 +347,12 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
         }
         if (!(s.refreshHz >= 1 && s.refreshHz <= 240)) {
             return fail(Errc::ParseError, "board.json: display.refresh_hz: must be 1..240");
+        }
+        if (s.samples < 1 || s.samples > 16) {
+            return fail(Errc::ParseError, "board.json: display.samples: must be 1..16");
+        }
+        if (!(s.anisotropy >= 1 && s.anisotropy <= 16)) {
+            return fail(Errc::ParseError, "board.json: display.anisotropy: must be 1..16");
         }
         if (d.has("kms")) {
             Obj k = d.sub("kms");
@@ -380,7 +408,7 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
                             "board.json: buttons.lines: must map button names to lines");
             }
             for (const auto& [name, v] : lines.items()) {
-                Obj b(v, "buttons.lines." + name);
+                Obj b = d.child(v, "buttons.lines." + name);
                 PUPPET_TRY(b.check({"line", "active_low", "color"}));
                 ButtonSettings bs;
                 bs.name = name;
@@ -424,6 +452,12 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
                 }
                 s.calibration[i] = m[i].get<double>();
             }
+            // Else the touch driver refuses it later and a working panel does nothing.
+            if (auto st = drivers::checkCalibrationMatrix(s.calibration); !st) {
+                return fail(Errc::ParseError,
+                            "board.json: touch.calibration: " + st.error().message +
+                                " (the identity is [1, 0, 0, 0, 1, 0])");
+            }
         }
     }
     if (top.has("storage")) {
@@ -434,6 +468,14 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
         PUPPET_TRY(d.get("max_bytes", c.storage.maxBytes));
         if (c.storage.maxEntries < 1) {
             return fail(Errc::ParseError, "board.json: storage.max_entries: must be at least 1");
+        }
+        // The gallery deletes its oldest characters down to the bounds when it opens: a unit
+        // slip ("512" meant as MB, or 0 meant as "no limit") must not empty it.
+        if (c.storage.maxBytes < kMinGalleryBytes) {
+            return fail(Errc::ParseError,
+                        "board.json: storage.max_bytes: " + std::to_string(c.storage.maxBytes) +
+                            " is below 16 MiB (" + std::to_string(kMinGalleryBytes) +
+                            "); it is in bytes, e.g. 536870912 for 512 MiB");
         }
     }
     if (top.has("kiosk")) {
@@ -476,6 +518,10 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
         if (s.attractCharacters < 1 || s.attractCharacters > 16) {
             return fail(Errc::ParseError, "board.json: kiosk.attract_characters: must be 1..16");
         }
+        if (!(s.confidence >= 0 && s.confidence <= 1)) {
+            return fail(Errc::ParseError,
+                        "board.json: kiosk.confidence: must be 0..1 (0.6, not 60)");
+        }
     }
 
     // Paths: expand variables, resolve relative to the board folder.
@@ -500,31 +546,136 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     return c;
 }
 
-Result<BoardConfig> loadBoard(const std::filesystem::path& board, const Variables& vars) {
-    std::filesystem::path file = board;
+namespace {
+
+struct BoardFile {
+    std::filesystem::path file;
+    std::filesystem::path folder;
+    std::string text;
+};
+
+Result<BoardFile> readBoardFile(const std::filesystem::path& board) {
+    BoardFile b;
+    b.file = board;
     std::error_code ec;
     if (std::filesystem::is_directory(board, ec)) {
-        file = board / "board.json";
+        b.file = board / "board.json";
     }
-    std::ifstream in(file, std::ios::binary);
+    std::ifstream in(b.file, std::ios::binary);
     if (!in) {
-        return fail(Errc::NotFound, "no board config at " + file.string());
+        return fail(Errc::NotFound, "no board config at " + b.file.string());
     }
     std::ostringstream text;
     text << in.rdbuf();
-    if (text.str().size() > (1u << 20)) {
-        return fail(Errc::TooLarge, file.string() + " is larger than 1 MiB");
+    if (!in.good() && !in.eof()) {
+        return fail(Errc::IoError, "cannot read " + b.file.string());
     }
-    Variables v = vars;
-    const std::filesystem::path folder =
-        std::filesystem::absolute(file.parent_path().empty() ? "." : file.parent_path(), ec)
+    b.text = std::move(text).str();
+    if (b.text.size() > (1u << 20)) {
+        return fail(Errc::TooLarge, b.file.string() + " is larger than 1 MiB");
+    }
+    b.folder =
+        std::filesystem::absolute(b.file.parent_path().empty() ? "." : b.file.parent_path(), ec)
             .lexically_normal();
-    v.emplace("board", folder.string());
-    auto c = parseBoard(text.str(), folder, v);
+    return b;
+}
+
+Result<BoardConfig> parseBoardFile(const BoardFile& b, const Variables& vars) {
+    Variables v = vars;
+    v.emplace("board", b.folder.string());
+    auto c = parseBoard(b.text, b.folder, v);
     if (!c) {
-        return fail(c.error().code, file.string() + ": " + c.error().message);
+        return fail(c.error().code, b.file.string() + ": " + c.error().message);
     }
     return c;
+}
+
+// The "board" name of a board file that did not load, when its JSON says one.
+std::string boardName(const std::string& text) {
+    try {
+        const json root = json::parse(text);
+        if (root.is_object() && root.contains("board") && root["board"].is_string()) {
+            return root["board"].get<std::string>();
+        }
+    } catch (const json::exception&) {
+    }
+    return {};
+}
+
+bool safeName(const std::string& name) {
+    return !name.empty() && name.size() <= 64 &&
+           name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_") == std::string::npos;
+}
+
+}  // namespace
+
+Result<BoardConfig> loadBoard(const std::filesystem::path& board, const Variables& vars) {
+    auto b = readBoardFile(board);
+    if (!b) {
+        return tl::unexpected(b.error());
+    }
+    return parseBoardFile(*b, vars);
+}
+
+BoardConfig builtInBoard(const Variables& vars) {
+    BoardConfig c;
+    c.name = "built-in";
+    c.description = "the firmware's own defaults (no board file could be used)";
+    const auto prefix = vars.find("install_prefix");
+    c.assets =
+        (prefix != vars.end() ? prefix->second : std::string("/usr")) + "/share/paper-puppet";
+    const char* state = std::getenv("STATE_DIRECTORY");
+    c.storage.gallery =
+        std::string(state != nullptr && *state != '\0' && *state == '/' ? state
+                                                                        : "/var/lib/paper-puppet") +
+        "/gallery";
+    return c;
+}
+
+BoardConfig loadBoardOrFallback(const std::filesystem::path& board,
+                                const std::filesystem::path& packagedBoards,
+                                std::string_view fallbackName, const Variables& vars,
+                                std::vector<std::string>& notes) {
+    auto file = readBoardFile(board);
+    std::string name;
+    if (file) {
+        auto c = parseBoardFile(*file, vars);
+        if (c) {
+            return std::move(*c);
+        }
+        notes.push_back(c.error().message);
+        name = boardName(file->text);
+    } else {
+        notes.push_back(file.error().message);
+    }
+    std::error_code ec;
+    const auto failed = std::filesystem::weakly_canonical(file ? file->file : board, ec);
+    std::vector<std::string> candidates;
+    if (safeName(name)) {
+        candidates.push_back(name);
+    }
+    if (std::string(fallbackName) != name && safeName(std::string(fallbackName))) {
+        candidates.emplace_back(fallbackName);
+    }
+    for (const auto& n : candidates) {
+        const auto folder = packagedBoards / n;
+        if (std::filesystem::weakly_canonical(folder / "board.json", ec) == failed) {
+            continue;  // the packaged board itself is what failed
+        }
+        auto c = loadBoard(folder, vars);
+        if (c) {
+            notes.push_back("running on the packaged board " + folder.string() +
+                            " instead; fix the board file and restart the kiosk");
+            return std::move(*c);
+        }
+        if (c.error().code != Errc::NotFound) {
+            notes.push_back(c.error().message);
+        }
+    }
+    notes.push_back(
+        "running on the built-in defaults instead (no buttons; the first camera, touchscreen "
+        "and display found); fix the board file and restart the kiosk");
+    return builtInBoard(vars);
 }
 
 }  // namespace puppet::firmware

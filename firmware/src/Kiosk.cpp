@@ -180,6 +180,7 @@ Kiosk::Impl::Impl(KioskOptions o) : opt(std::move(o)) {
     // The session's clock starts now: the scripted devices count from here.
     t0 = now();
     openOtherDevices(*loop, dev, opt.board, opt.script ? &*opt.script : nullptr);
+    notes = opt.notes;
     for (const auto& p : dev.problems) {
         notes.push_back(p);
     }

@@ -27,11 +27,17 @@ namespace {
 
 using namespace puppet::firmware;
 
+constexpr const char* kDefaultBoardName = "rpi5";
+
+std::filesystem::path packagedBoards() {
+    return std::filesystem::path(PUPPET_INSTALL_PREFIX) / "share/paper-puppet/board";
+}
+
 std::filesystem::path defaultBoard() {
     if (const char* b = std::getenv("PUPPET_BOARD"); b != nullptr && *b != '\0') {
         return b;
     }
-    return std::filesystem::path(PUPPET_INSTALL_PREFIX) / "share/paper-puppet/board/rpi5";
+    return packagedBoards() / kDefaultBoardName;
 }
 
 int writePictures(const std::filesystem::path& dir) {
@@ -152,13 +158,22 @@ int main(int argc, char** argv) {
     vars["out"] = std::filesystem::absolute(outDir, ec).string();
     vars["build_assets"] = PUPPET_BUILD_ASSETS_DIR;
     vars["install_prefix"] = PUPPET_INSTALL_PREFIX;
-    auto config = loadBoard(board, vars);
-    if (!config) {
-        std::fprintf(stderr, "puppet-kiosk: %s\n", config.error().message.c_str());
-        return kExitStartFailed;
+    // A board file that cannot be used does not stop the kiosk (systemd would restart it every
+    // 2 s in front of a black screen): it runs on a packaged board or the built-in defaults, and
+    // says why in the log and on the staff screen.
+    std::vector<std::string> boardNotes;
+    options.board =
+        loadBoardOrFallback(board, packagedBoards(), kDefaultBoardName, vars, boardNotes);
+    installLogSink(options.board.logFile);
+    for (const auto& n : boardNotes) {
+        puppet::log::error("board", n);
     }
-    installLogSink(config->logFile);
-    options.board = std::move(*config);
+    for (const auto& w : options.board.warnings) {
+        puppet::log::warning("board", w);
+    }
+    options.notes = std::move(boardNotes);
+    options.notes.insert(options.notes.end(), options.board.warnings.begin(),
+                         options.board.warnings.end());
     if (!scriptFile.empty()) {
         auto s = loadScript(scriptFile);
         if (!s) {

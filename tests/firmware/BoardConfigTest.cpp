@@ -1,5 +1,10 @@
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <string>
+#include <unistd.h>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -148,7 +153,6 @@ INSTANTIATE_TEST_SUITE_P(
     ::testing::Values(
         Bad{"{", "board.json"}, Bad{"[]", "top level must be an object"},
         Bad{R"({"display": {}})", "board: the board needs a name"},
-        Bad{R"({"board": "x", "displya": {}})", "displya: unknown key"},
         Bad{R"({"board": "x", "display": {"rotation": 45}})",
             "display.rotation: 45 is not 0, 90, 180 or 270"},
         Bad{R"({"board": "x", "display": {"width": "wide"}})", "display.width: must be a number"},
@@ -162,7 +166,123 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{R"({"board": "x", "kiosk": {"idle_timeout_ms": 5}})", "kiosk"},
         Bad{R"({"board": "x", "storage": {"max_entries": -3}})", "storage.max_entries"},
         Bad{R"({"board": "x", "storage": {"gallery": "${NOPE_NOT_SET_ANYWHERE}"}})",
-            "storage.gallery"}));
+            "storage.gallery"},
+        // A unit slip would have the gallery delete all but its newest character at start.
+        Bad{R"({"board": "x", "storage": {"max_bytes": 512}})", "storage.max_bytes: 512 is below"},
+        Bad{R"({"board": "x", "storage": {"max_bytes": 0}})", "storage.max_bytes"},
+        // 60 meant as a percent: every drawing would go through the check screen.
+        Bad{R"({"board": "x", "kiosk": {"confidence": 60}})", "kiosk.confidence: must be 0..1"},
+        // Refused later by the touch driver, the panel would do nothing.
+        Bad{R"({"board": "x", "touch": {"calibration": [0, 0, 0, 0, 0, 0]}})",
+            "touch.calibration: the touch calibration matrix is singular"},
+        Bad{R"({"board": "x", "touch": {"calibration": [1, 2, 0, 2, 4, 0]}})", "singular"},
+        // Not narrowed to 100 (4294967396 mod 2^32) and passed as valid.
+        Bad{R"({"board": "x", "kiosk": {"idle_timeout_ms": 4294967396}})",
+            "kiosk.idle_timeout_ms: is too large"},
+        Bad{R"({"board": "x", "kiosk": {"idle_timeout_ms": -4294967196}})",
+            "kiosk.idle_timeout_ms: is out of range"},
+        Bad{R"({"board": "x", "buttons": {"debounce_ms": 2147483648}})",
+            "buttons.debounce_ms: is too large"},
+        Bad{R"({"board": "x", "display": {"samples": 0}})", "display.samples: must be 1..16"},
+        Bad{R"({"board": "x", "display": {"anisotropy": 100}})", "display.anisotropy"}));
+
+TEST(BoardConfig, UnknownKeysAreWarningsNamingTheKey) {
+    // A key from a newer firmware (met after a rollback) or a misspelt one: the rest of the
+    // board is used, and the warning names the key for the staff screen.
+    auto c = parseBoard(
+        R"({"board": "x", "displya": {}, "kiosk": {"new_thing": 1, "confidence": 0.5},
+            "buttons": {"lines": {"play": {"line": "GPIO17", "glow": true}}}})",
+        "/b", vars());
+    ASSERT_TRUE(c) << c.error().message;
+    EXPECT_DOUBLE_EQ(c->kiosk.confidence, 0.5);
+    ASSERT_EQ(c->warnings.size(), 3u);
+    EXPECT_NE(c->warnings[0].find("displya: unknown key"), std::string::npos) << c->warnings[0];
+    std::string all;
+    for (const auto& w : c->warnings) {
+        all += w + "\n";
+    }
+    EXPECT_NE(all.find("kiosk.new_thing: unknown key"), std::string::npos) << all;
+    EXPECT_NE(all.find("buttons.lines.play.glow: unknown key"), std::string::npos) << all;
+    auto clean = loadBoard(puppet::testing::sourceDir() / "board" / "rpi5", vars());
+    ASSERT_TRUE(clean);
+    EXPECT_TRUE(clean->warnings.empty()) << clean->warnings.front();
+}
+
+class BoardFallback : public ::testing::Test {
+protected:
+    void SetUp() override {
+        dir_ = std::filesystem::temp_directory_path() /
+               ("puppet-board-fallback-" + std::to_string(::getpid()));
+        std::filesystem::remove_all(dir_);
+        std::filesystem::create_directories(dir_ / "custom");
+    }
+    void TearDown() override { std::filesystem::remove_all(dir_); }
+    std::filesystem::path write(const std::string& text) {
+        std::ofstream(dir_ / "custom" / "board.json") << text;
+        return dir_ / "custom";
+    }
+    std::filesystem::path packaged() const { return puppet::testing::sourceDir() / "board"; }
+    std::filesystem::path dir_;
+};
+
+TEST_F(BoardFallback, AGoodBoardIsUsedAsItIs) {
+    std::vector<std::string> notes;
+    const BoardConfig c =
+        loadBoardOrFallback(packaged() / "sim", packaged(), "rpi5", vars(), notes);
+    EXPECT_EQ(c.name, "sim");
+    EXPECT_TRUE(notes.empty()) << notes.front();
+}
+
+TEST_F(BoardFallback, ABrokenCustomBoardRunsOnThePackagedBoardOfItsName) {
+    // The technician's copy of the Pi's board with a value out of range.
+    std::ifstream in(packaged() / "rpi5" / "board.json");
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const std::string from = "\"rotation\": 0,";
+    ASSERT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), "\"rotation\": 45,");
+    std::vector<std::string> notes;
+    const BoardConfig c = loadBoardOrFallback(write(text), packaged(), "sim", vars(), notes);
+    EXPECT_EQ(c.name, "rpi5");
+    EXPECT_EQ(c.buttons.buttons.size(), 3u);
+    ASSERT_EQ(notes.size(), 2u);
+    EXPECT_NE(notes[0].find("display.rotation: 45"), std::string::npos) << notes[0];
+    EXPECT_NE(notes[1].find("packaged board"), std::string::npos) << notes[1];
+}
+
+TEST_F(BoardFallback, UnreadableJsonFallsBackToTheDefaultBoard) {
+    std::vector<std::string> notes;
+    const BoardConfig c = loadBoardOrFallback(write(R"({"board": "rpi5", "kiosk": {},})"),
+                                              packaged(), "sim", vars(), notes);
+    EXPECT_EQ(c.name, "sim");  // no name can be read from a file that does not parse
+    ASSERT_GE(notes.size(), 2u);
+    EXPECT_NE(notes[0].find("board.json"), std::string::npos) << notes[0];
+}
+
+TEST_F(BoardFallback, WithNothingPackagedTheBuiltInDefaultsRun) {
+    ScopedEnv s("STATE_DIRECTORY", "/var/lib/pp-test");
+    std::vector<std::string> notes;
+    const BoardConfig c =
+        loadBoardOrFallback(dir_ / "missing", dir_ / "no-boards", "rpi5", vars(), notes);
+    EXPECT_EQ(c.name, "built-in");
+    EXPECT_TRUE(c.buttons.buttons.empty());
+    EXPECT_EQ(c.storage.gallery, "/var/lib/pp-test/gallery");
+    EXPECT_EQ(c.assets, "/usr/share/paper-puppet");
+    ASSERT_EQ(notes.size(), 2u);
+    EXPECT_NE(notes[0].find("no board config at"), std::string::npos) << notes[0];
+    EXPECT_NE(notes[1].find("built-in defaults"), std::string::npos) << notes[1];
+}
+
+TEST_F(BoardFallback, ABrokenPackagedBoardIsNotTriedTwice) {
+    // The packaged folder itself is what failed: straight to the built-in defaults.
+    std::filesystem::create_directories(dir_ / "boards" / "rpi5");
+    std::ofstream(dir_ / "boards" / "rpi5" / "board.json") << R"({"board": "rpi5", "kiosk": 3})";
+    std::vector<std::string> notes;
+    const BoardConfig c =
+        loadBoardOrFallback(dir_ / "boards" / "rpi5", dir_ / "boards", "rpi5", vars(), notes);
+    EXPECT_EQ(c.name, "built-in");
+    ASSERT_EQ(notes.size(), 2u) << notes[0];
+    EXPECT_NE(notes[0].find("kiosk"), std::string::npos) << notes[0];
+}
 
 TEST(BoardConfig, MissingFileIsNotFound) {
     auto c = loadBoard("/no/such/board", vars());

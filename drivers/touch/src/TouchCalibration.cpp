@@ -6,6 +6,18 @@
 
 namespace puppet::drivers {
 
+Status checkCalibrationMatrix(const std::array<double, 6>& c) {
+    for (const double v : c) {
+        if (!std::isfinite(v)) {
+            return fail(Errc::InvalidArgument, "the touch calibration matrix is not finite");
+        }
+    }
+    if (std::abs(c[0] * c[4] - c[1] * c[3]) < 1e-9) {
+        return fail(Errc::InvalidArgument, "the touch calibration matrix is singular");
+    }
+    return {};
+}
+
 Result<TouchTransform> TouchTransform::make(const TouchCaps& caps,
                                             const TouchCalibration& calibration) {
     if (calibration.rotation != 0 && calibration.rotation != 90 && calibration.rotation != 180 &&
@@ -27,13 +39,8 @@ Result<TouchTransform> TouchTransform::make(const TouchCaps& caps,
                         std::to_string(caps.y.maximum) + ")");
     }
     const auto& c = calibration.matrix;
-    for (const double v : c) {
-        if (!std::isfinite(v)) {
-            return fail(Errc::InvalidArgument, "the touch calibration matrix is not finite");
-        }
-    }
-    if (std::abs(c[0] * c[4] - c[1] * c[3]) < 1e-9) {
-        return fail(Errc::InvalidArgument, "the touch calibration matrix is singular");
+    if (auto st = checkCalibrationMatrix(c); !st) {
+        return tl::unexpected(st.error());
     }
     // Step 1 as an affine map of raw units.
     const double sx = 1.0 / (caps.x.maximum - caps.x.minimum);

@@ -70,6 +70,9 @@ struct TouchSettings {
     int rotation = 0;                                     // degrees, like the display
 };
 
+// The smallest storage.max_bytes accepted: a few characters' worth.
+inline constexpr std::uint64_t kMinGalleryBytes = 16ull << 20;
+
 struct StorageSettings {
     std::string gallery = "/var/lib/paper-puppet/gallery";
     std::size_t maxEntries = 48;
@@ -106,6 +109,8 @@ struct BoardConfig {
     TouchSettings touch;
     StorageSettings storage;
     BehaviourSettings kiosk;
+    // What was read but not used (unknown keys), for the log and the staff screen.
+    std::vector<std::string> warnings;
 };
 
 // The environment variables that override a path, and the key each overrides.
@@ -141,6 +146,20 @@ Result<std::string> expand(std::string_view text, const Variables& vars);
 // overrides and expands every path. Errors name the key, e.g. "board.json: display.rotation: 45
 // is not 0, 90, 180 or 270", or the variable of a backend override that names no backend.
 Result<BoardConfig> loadBoard(const std::filesystem::path& board, const Variables& vars);
+
+// The board the kiosk starts on. A board file that cannot be used (a typo, a value out of range,
+// an unset ${VAR}) must not leave a black screen and a restart loop: then the packaged board of
+// the name the file gives (packagedBoards/<name>), else the packaged `fallbackName`, else the
+// built-in defaults (builtInBoard) are used. Each step's reason is appended to `notes`, for
+// the log and the staff screen.
+BoardConfig loadBoardOrFallback(const std::filesystem::path& board,
+                                const std::filesystem::path& packagedBoards,
+                                std::string_view fallbackName, const Variables& vars,
+                                std::vector<std::string>& notes);
+
+// The firmware's own defaults: every device found by scanning, no buttons (none can be
+// guessed), the gallery in $STATE_DIRECTORY (or /var/lib/paper-puppet), the installed assets.
+BoardConfig builtInBoard(const Variables& vars);
 
 // The same from JSON text (folder: the board folder relative paths resolve against).
 Result<BoardConfig> parseBoard(std::string_view json, const std::filesystem::path& folder,

@@ -49,11 +49,12 @@ const char* name(State s);
 
 struct KioskOptions {
     BoardConfig board;
-    std::optional<Script> script;  // a simulated session (the sim clock is then used)
-    std::filesystem::path out;     // events.jsonl and frames/; empty: nothing written
-    std::uint64_t maxFrames = 0;   // stop after this many frames (0: run until quit)
-    int every = 1;                 // write every Nth frame (0: none)
-    bool simulatedTime = false;    // the SimClock (implied by a script)
+    std::optional<Script> script;    // a simulated session (the sim clock is then used)
+    std::filesystem::path out;       // events.jsonl and frames/; empty: nothing written
+    std::uint64_t maxFrames = 0;     // stop after this many frames (0: run until quit)
+    int every = 1;                   // write every Nth frame (0: none)
+    bool simulatedTime = false;      // the SimClock (implied by a script)
+    std::vector<std::string> notes;  // start-up problems found before the kiosk (the board file)
     // Tests: called on the loop's thread as each frame begins (true) and ends (false), with the
     // frame's number and the state (to count what a frame allocates).
     std::function<void(bool begin, std::uint64_t frame, State state)> frameProbe;

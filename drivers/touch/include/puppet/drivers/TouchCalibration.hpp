@@ -26,6 +26,10 @@ struct TouchCalibration {
     int displayHeight = 480;
 };
 
+// InvalidArgument when the matrix is not finite or its linear part is singular (such a matrix
+// would send the whole panel to a line). The board config checks it when it is read.
+Status checkCalibrationMatrix(const std::array<double, 6>& matrix);
+
 class TouchTransform {
 public:
     // Fails (InvalidArgument) on a rotation not in {0, 90, 180, 270}, a non-positive display
