@@ -174,11 +174,22 @@ TEST(BvhMalformed, AbsurdHeaderValues) {
     refused(replaced(kGood, "Frames: 2", "Frame: 2"), Errc::ParseError,
             "line 17: expected 'Frames:', got 'Frame:'");
     refused(replaced(kGood, "Frame Time: 0.04", "Frame Time: 0"), Errc::ParseError,
-            "line 18: expected a positive frame time in seconds after 'Frame Time:', got '0'");
-    refused(replaced(kGood, "Frame Time: 0.04", "Frame Time: -0.04"), Errc::ParseError,
-            "line 18: expected a positive frame time in seconds after 'Frame Time:', got '-0.04'");
-    refused(replaced(kGood, "Frame Time: 0.04", "Frame Time: nan"), Errc::ParseError,
-            "line 18: expected a positive frame time in seconds after 'Frame Time:', got 'nan'");
+            "line 18: expected a frame time of 0.0001 to 10 seconds after 'Frame Time:', got '0'");
+    refused(
+        replaced(kGood, "Frame Time: 0.04", "Frame Time: -0.04"), Errc::ParseError,
+        "line 18: expected a frame time of 0.0001 to 10 seconds after 'Frame Time:', got '-0.04'");
+    refused(
+        replaced(kGood, "Frame Time: 0.04", "Frame Time: nan"), Errc::ParseError,
+        "line 18: expected a frame time of 0.0001 to 10 seconds after 'Frame Time:', got 'nan'");
+    // A walking clip looped at 1e-300 s per frame carried its root past any float; at 1e300 s
+    // it froze and `puppet render` asked for ~1e301 frames.
+    for (const char* t : {"1e-300", "4.9e-324", "0.00009", "1e300", "10.5"}) {
+        refused(replaced(kGood, "Frame Time: 0.04", std::string("Frame Time: ") + t),
+                Errc::ParseError,
+                std::string("line 18: expected a frame time of 0.0001 to 10 seconds after "
+                            "'Frame Time:', got '") +
+                    t + "'");
+    }
     refused(replaced(kGood, "Frame Time: 0.04", "Frame Time: 0.04 0.05"), Errc::ParseError,
             "line 18: expected the end of the 'Frame Time:' line, got '0.05'");
 }

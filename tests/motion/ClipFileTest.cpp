@@ -178,6 +178,16 @@ TEST(ClipFile, ValidateNamesTheProblem) {
     EXPECT_TRUE(validate(c));
     c.frameTime = 0;
     EXPECT_FALSE(validate(c));
+    // A .clip in the kiosk's folder with an absurd frame time: looped, a walk's root left float
+    // range (every character's frame was refused) or its pose froze.
+    for (const double t : {1e-300, 4.9e-324, 1e300, 11.0}) {
+        c.frameTime = t;
+        const auto st = validate(c);
+        ASSERT_FALSE(st) << t;
+        EXPECT_EQ(st.error().message, "the frame time must be 0.0001 to 10 seconds");
+    }
+    c.frameTime = 1.0 / 120;
+    EXPECT_TRUE(validate(c));
     c = sampleClip();
     c.points.pop_back();
     EXPECT_FALSE(validate(c));

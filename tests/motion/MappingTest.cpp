@@ -259,6 +259,72 @@ TEST(Mapping, MappingFileOverridesAndChecks) {
     }
 }
 
+// A headless skeleton: the chest k carries the head as an End Site beside the two arms, and no
+// joint is named after any convention.
+std::string headlessChestBvh() {
+    std::string t =
+        "HIERARCHY\nROOT p\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition "
+        "Zposition Zrotation Xrotation Yrotation\n";
+    int channels = 6;
+    const auto joint = [&](const std::string& name, const std::string& offset) {
+        t += "JOINT " + name + "\n{\nOFFSET " + offset +
+             "\nCHANNELS 3 Zrotation Xrotation "
+             "Yrotation\n";
+        channels += 3;
+    };
+    const auto endSite = [&](const std::string& offset) {
+        t += "End Site\n{\nOFFSET " + offset + "\n}\n";
+    };
+    const auto chain = [&](const char* a, const char* b, const char* c, const std::string& o1,
+                           const std::string& o2, const std::string& end) {
+        joint(a, o1);
+        joint(b, o2);
+        joint(c, o2);
+        endSite(end);
+        t += "}\n}\n}\n";
+    };
+    chain("al", "bl", "cl", "10 -5 0", "0 -40 0", "0 -5 5");
+    chain("ar", "br", "cr", "-10 -5 0", "0 -40 0", "0 -5 5");
+    joint("s", "0 20 0");
+    joint("k", "0 20 0");
+    endSite("0 25 0");
+    chain("ul", "fl", "hl", "10 0 0", "25 0 0", "8 0 0");
+    chain("ur", "fr", "hr", "-10 0 0", "-25 0 0", "-8 0 0");
+    t += "}\n}\n}\nMOTION\nFrames: 1\nFrame Time: 0.0333333\n";
+    for (int i = 0; i < channels; ++i) {
+        t += i == 0 ? "0" : " 0";
+    }
+    return t + "\n";
+}
+
+TEST(Mapping, AChestThatIsALimbEndIsNoTorsoAndAMappingFileMapsIt) {
+    // The chest counted as a limb end (its End Site) above the hands: the head's chain from the
+    // torso was the torso alone, and its second joint was read past the end.
+    const Bvh b = parse(headlessChestBvh());
+    ASSERT_EQ(b.jointCount(), 15);
+    auto t = mapByTopology(b, samplePoses(b));
+    if (t) {  // if shape finds a map at all, its neck lies between the torso and a head
+        const int torso = t->nodes[static_cast<std::size_t>(index(Joint::Torso))];
+        const int neck = t->nodes[static_cast<std::size_t>(index(Joint::Neck))];
+        EXPECT_NE(neck, torso);
+        EXPECT_TRUE(validate(b, *t)) << validate(b, *t).error().message;
+    } else {
+        EXPECT_EQ(t.error().code, Errc::NotFound) << t.error().message;
+    }
+    // The documented remedy: a mapping file. "root" alone sets "hip" too, also when nothing
+    // else can be found automatically.
+    auto f = parseMappingFile(
+        "root: p\ntorso: s\nneck: k\nright_shoulder: ur\nright_elbow: fr\nright_hand: hr\n"
+        "left_shoulder: ul\nleft_elbow: fl\nleft_hand: hl\nright_hip: ar\nright_knee: br\n"
+        "right_foot: cr\nleft_hip: al\nleft_knee: bl\nleft_foot: cl\n");
+    ASSERT_TRUE(f) << f.error().message;
+    auto m = mapSkeleton(b, &*f);
+    ASSERT_TRUE(m) << m.error().message;
+    EXPECT_EQ(m->convention, "mapping-file");
+    EXPECT_EQ(nameOf(b, m->nodes[static_cast<std::size_t>(index(Joint::Hip))]), "p");
+    EXPECT_EQ(nameOf(b, m->nodes[static_cast<std::size_t>(index(Joint::Neck))]), "k");
+}
+
 TEST(Mapping, ValidateRefusesBrokenMaps) {
     const Bvh b = parse(syntheticBvh(conventionNames().front()));
     auto m = mapByName(b);

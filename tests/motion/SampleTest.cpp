@@ -76,7 +76,13 @@ TEST(Sample, DegenerateInputsGiveAPoseNotACrash) {
     EXPECT_DOUBLE_EQ(frameAt(one, 5, Wrap::Clamp), 0.0);
     const Clip c = ramp();
     EXPECT_DOUBLE_EQ(at(c, std::numeric_limits<double>::quiet_NaN(), Wrap::Repeat)[0].y, 0.0);
-    EXPECT_DOUBLE_EQ(at(c, std::numeric_limits<double>::infinity(), Wrap::Clamp)[0].y, 0.0);
+    // Clamp: after the end holds the last frame, +infinity too; before the start the first.
+    const double inf = std::numeric_limits<double>::infinity();
+    EXPECT_DOUBLE_EQ(frameAt(c, inf, Wrap::Clamp), static_cast<double>(c.frameCount - 1));
+    EXPECT_EQ(at(c, inf, Wrap::Clamp)[0], at(c, 1e9, Wrap::Clamp)[0]);
+    EXPECT_DOUBLE_EQ(frameAt(c, -inf, Wrap::Clamp), 0.0);
+    EXPECT_DOUBLE_EQ(frameAt(c, inf, Wrap::Repeat), 0.0);
+    EXPECT_DOUBLE_EQ(frameAt(c, std::numeric_limits<double>::quiet_NaN(), Wrap::Clamp), 0.0);
     Clip broken = ramp();
     broken.points.resize(5);
     EXPECT_EQ(at(broken, 0.3, Wrap::Clamp)[0], glm::dvec3(0.0));

@@ -412,8 +412,9 @@ Status Parser::header() {
         rest = t.text;
     }
     double frameTime = 0;
-    if (!parseNumber(rest, frameTime) || frameTime <= 0) {
-        return expected({rest, t.line}, "a positive frame time in seconds after 'Frame Time:'");
+    if (!parseNumber(rest, frameTime) || !(frameTime >= kMinFrameTime) ||
+        !(frameTime <= kMaxFrameTime)) {
+        return expected({rest, t.line}, "a frame time of 0.0001 to 10 seconds after 'Frame Time:'");
     }
     // Each value takes at least two bytes ("0 "), so a count the rest of the text cannot hold
     // is refused before anything is reserved.

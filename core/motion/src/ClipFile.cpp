@@ -2,6 +2,7 @@
 #include <string>
 
 #include <puppet/base/BinaryIO.hpp>
+#include <puppet/motion/Bvh.hpp>
 #include <puppet/motion/ClipFile.hpp>
 
 namespace puppet::motion {
@@ -22,8 +23,8 @@ Status validate(const Clip& clip) {
                                                " frames, this one has " +
                                                std::to_string(clip.frameCount));
     }
-    if (!(clip.frameTime > 0) || !std::isfinite(clip.frameTime)) {
-        return fail(Errc::InvalidArgument, "the frame time must be a positive number of seconds");
+    if (!(clip.frameTime >= kMinFrameTime) || !(clip.frameTime <= kMaxFrameTime)) {
+        return fail(Errc::InvalidArgument, "the frame time must be 0.0001 to 10 seconds");
     }
     if (clip.points.size() != std::size_t{clip.frameCount} * kClipPoints) {
         return fail(Errc::InvalidArgument,

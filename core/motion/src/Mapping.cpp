@@ -496,10 +496,20 @@ Result<SkeletonMap> mapSkeleton(const Bvh& bvh, const MappingFile* file) {
     SkeletonMap map;
     bool complete = true;
     bool any = false;
+    const auto& names = file->names;
+    const auto root = static_cast<std::size_t>(index(Joint::Root));
+    const auto hip = static_cast<std::size_t>(index(Joint::Hip));
     for (int p = 0; p < kClipPoints; ++p) {
-        const std::string& wanted = file->names[static_cast<std::size_t>(p)];
+        const auto up = static_cast<std::size_t>(p);
+        const std::string& wanted = names[up];
         const bool toe = p == kRightToe || p == kLeftToe;
+        // "root" alone or "hip" alone sets both (below).
+        const bool paired =
+            (up == root && !names[hip].empty()) || (up == hip && !names[root].empty());
         if (wanted.empty()) {
+            if (paired) {
+                continue;
+            }
             if (automatic) {
                 map.nodes[static_cast<std::size_t>(p)] =
                     automatic->nodes[static_cast<std::size_t>(p)];
@@ -523,10 +533,6 @@ Result<SkeletonMap> mapSkeleton(const Bvh& bvh, const MappingFile* file) {
         }
         map.nodes[static_cast<std::size_t>(p)] = node;
     }
-    // "root" alone or "hip" alone sets both.
-    const auto& names = file->names;
-    const auto root = static_cast<std::size_t>(index(Joint::Root));
-    const auto hip = static_cast<std::size_t>(index(Joint::Hip));
     if (!names[root].empty() && names[hip].empty()) {
         map.nodes[hip] = map.nodes[root];
     } else if (names[root].empty() && !names[hip].empty()) {

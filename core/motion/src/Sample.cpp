@@ -10,7 +10,9 @@ double frameAt(const Clip& clip, double seconds, Wrap wrap) {
         return 0.0;
     }
     const double last = static_cast<double>(clip.frameCount - 1);
-    if (!std::isfinite(seconds)) {
+    // Clamp holds the last frame after the end, +infinity included; NaN (and any infinite
+    // time, when repeating) is the start.
+    if (std::isnan(seconds) || (wrap == Wrap::Repeat && !std::isfinite(seconds))) {
         seconds = 0.0;
     }
     double f = seconds / clip.frameTime;

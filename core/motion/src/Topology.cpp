@@ -273,6 +273,18 @@ Result<SkeletonMap> mapByTopology(const Bvh& bvh, const PoseSamples& poses) {
         if (ends.size() != 5) {
             continue;
         }
+        // An End Site stands for its joint, so a joint with an End Site and joint children (a
+        // chest carrying the head as an End Site beside the arms) can be an "end" above other
+        // ends: no limb ends there.
+        bool nested = false;
+        for (std::size_t i = 0; i < ends.size(); ++i) {
+            for (std::size_t j = 0; j < ends.size(); ++j) {
+                nested = nested || (i != j && tree.isAncestor(ends[i], ends[j]));
+            }
+        }
+        if (nested) {
+            continue;
+        }
         int all = ends[0];
         for (int e : ends) {
             all = tree.lca(all, e);
@@ -337,6 +349,9 @@ Result<SkeletonMap> mapByTopology(const Bvh& bvh, const PoseSamples& poses) {
             tree.pathLength(upperChains[head], 0, upperChains[head].size() - 1)) {
             head = k;
         }
+    }
+    if (upperChains[head].size() < 2) {
+        return fail(Errc::NotFound, "the head's chain has no joint below the torso");
     }
     const int neck = upperChains[head][1];
 

@@ -57,11 +57,16 @@ struct BvhNode {
     std::uint32_t line = 0;  // 1-based line of its ROOT / JOINT / End Site keyword
 };
 
+// The frame times accepted (seconds): 10 kHz capture to a slide show. Beyond them a walking
+// clip's loops would carry the root past any float (a tiny time) or freeze the pose (a huge one).
+inline constexpr double kMinFrameTime = 1e-4;
+inline constexpr double kMaxFrameTime = 10.0;
+
 struct Bvh {
     std::vector<BvhNode> nodes;      // file order: parents before children; nodes[0] is the ROOT
     std::uint32_t channelCount = 0;  // values per frame
     std::uint32_t frameCount = 0;    // >= 1
-    double frameTime = 0;            // seconds, > 0
+    double frameTime = 0;            // seconds, kMinFrameTime..kMaxFrameTime
     std::vector<double> motion;      // frameCount x channelCount: source units and degrees
 
     int jointCount() const;    // ROOT + JOINT entries
@@ -79,8 +84,8 @@ struct BvhLimits {
     std::uint32_t maxJoints = 2048;         // ROOT + JOINT entries (End Sites likewise)
     std::uint32_t maxDepth = 256;           // nesting of joints
     std::uint32_t maxFrames = 216'000;      // 30 minutes at 120 fps (the data's longest: 3602)
-    std::uint32_t maxChannels = 6 * 2048;  // values per frame
-    std::uint64_t maxValues = 32'000'000;  // frames x channels (8 bytes each in memory)
+    std::uint32_t maxChannels = 6 * 2048;   // values per frame
+    std::uint64_t maxValues = 32'000'000;   // frames x channels (8 bytes each in memory)
 };
 
 // Parses a whole BVH text. Errors are Errc::ParseError ("line N: expected ..., got ...") or

@@ -47,7 +47,7 @@ struct ClipInfo {
 // skeleton faces +Z (its chest normal, ground-projected) and the lowest foot touches y = 0.
 struct Clip {
     ClipInfo info;
-    double frameTime = 1.0 / 30.0;  // seconds per frame, > 0
+    double frameTime = 1.0 / 30.0;  // seconds per frame, kMinFrameTime..kMaxFrameTime
     std::uint32_t frameCount = 0;   // >= 1
     bool hasToes = false;           // false: the toe points equal the ankles
     std::vector<glm::vec3> points;  // frameCount x kClipPoints, row-major by frame
