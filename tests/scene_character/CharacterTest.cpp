@@ -622,5 +622,35 @@ TEST(Character, PlaysOnAStage) {
     }
 }
 
+TEST(Character, ACharacterOffTheStageIsLeftOutNotTheWholeFrame) {
+    // A root past float range (a clip whose loops carried it away) made a transform of inf: the
+    // renderer refused the whole draw list, every character with it, and the Stage saw no failure.
+    Fixture fx;
+    StageOptions so;
+    so.skipFailingActors = true;
+    Stage stage(so);
+    std::vector<std::unique_ptr<Character>> cast;
+    for (const dvec3 start : {dvec3(0.0), dvec3(1e39, 0, 0), dvec3(std::nan(""), 0, 0)}) {
+        CharacterOptions o;
+        o.start = start;
+        cast.push_back(std::make_unique<Character>(fx.model, o));
+        cast.back()->play(fx.clip, fx.binding);
+        stage.add(*cast.back());
+    }
+    DrawList list;
+    for (int i = 0; i < 10; ++i) {
+        ASSERT_TRUE(stage.frame(i / 60.0, 320, 240, list));
+        ASSERT_TRUE(validate(list)) << validate(list).error().message;
+        ASSERT_EQ(stage.failures().size(), 2u);
+        EXPECT_NE(stage.failures()[0].error.message.find("left the stage"), std::string::npos)
+            << stage.failures()[0].error.message;
+        int bodies = 0;
+        for (const auto& cmd : list.commands) {
+            bodies += cmd.id >= kBodyId && cmd.id < kBodyId + retarget::kGroupCount ? 1 : 0;
+        }
+        EXPECT_EQ(bodies, retarget::kGroupCount) << "the character on the stage is drawn";
+    }
+}
+
 }  // namespace
 }  // namespace puppet::scene

@@ -150,6 +150,15 @@ Result<ActorPose> Character::advance(double seconds) {
     poseSeconds_ = seconds;
     ActorPose pose;
     pose.root = retargeter_.predictRoot(*binding_, pose_.rootUnwrapped);
+    // Past this the float transforms of the draw list overflow (or lose the figure to
+    // rounding), and the renderer would refuse the whole frame, every character with it.
+    constexpr double kMaxRootMetres = 1e6;
+    if (!(std::abs(pose.root.x) < kMaxRootMetres && std::abs(pose.root.y) < kMaxRootMetres &&
+          std::abs(pose.root.z) < kMaxRootMetres)) {
+        return fail(Errc::InvalidArgument,
+                    "the character's root left the stage (more than 1000 "
+                    "km from the origin, or not finite)");
+    }
     pose.height = options_.retarget.figureHeightM;
     const double kappa = options_.retarget.figureHeightM / model_->figure().heightPx;
     pose.lift = std::max(0.0, pose.root.y - options_.start.y - kappa * model_->figure().groundPx);

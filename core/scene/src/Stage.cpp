@@ -172,10 +172,14 @@ glm::dvec3 Stage::spot(std::size_t i, std::size_t n) {
 }
 
 Status Stage::storyCamera(int width, int height) {
+    // The page drawn (the first of an actor that has not failed) is the page framed; with
+    // every actor failing, the first page keeps the camera where it was.
     const StoryPage* page = nullptr;
-    for (const Slot& s : actors_) {
-        if ((page = s.actor->storyPage()) != nullptr) {
-            break;
+    for (int pass = 0; pass < 2 && page == nullptr; ++pass) {
+        for (const Slot& s : actors_) {
+            if ((pass == 1 || !s.failed) && (page = s.actor->storyPage()) != nullptr) {
+                break;
+            }
         }
     }
     if (page == nullptr) {
