@@ -111,6 +111,34 @@ TEST(ArapPrecompute, RejectsBadMeshesWithAReason) {
     EXPECT_NE(p.error().message.find("piece"), std::string::npos);
 }
 
+TEST(ArapPrecompute, PiecesTouchingAtOneVertexAreHeldSeparately) {
+    // A bow-tie: two triangles sharing vertex 2 only. With both handles in the first, the
+    // second still turns and scales about vertex 2; counted as one piece, its singular system
+    // could factor with a pivot near 1e-15 and fling it at every solve.
+    const std::vector<glm::dvec2> v{{0, 0}, {1, 0}, {0.31, 0.99}, {1.27, 2.09}, {0.24, 1.77}};
+    using Tris = std::vector<std::array<std::uint32_t, 3>>;
+    using H = std::vector<std::uint32_t>;
+    const Tris bowtie{{0, 1, 2}, {2, 3, 4}};
+    auto r = precompute(v, bowtie, H{0, 1});
+    ASSERT_FALSE(r);
+    EXPECT_NE(r.error().message.find("holds 0 handle(s)"), std::string::npos) << r.error().message;
+    // One handle of its own, with the shared vertex held by the first piece: determined.
+    auto held = precompute(v, bowtie, H{0, 1, 4});
+    ASSERT_TRUE(held) << held.error().message;
+    ArapScratch scratch;
+    scratch.reserveFor(*held);
+    std::vector<glm::dvec2> out(v.size());
+    const std::vector<glm::dvec2> targets{v[0], v[1], v[4]};
+    ASSERT_TRUE(solve(*held, targets, scratch, out));
+    for (std::size_t i = 0; i < v.size(); ++i) {
+        EXPECT_NEAR(out[i].x, v[i].x, 1e-9) << i;  // the rest pose is reproduced
+        EXPECT_NEAR(out[i].y, v[i].y, 1e-9) << i;
+    }
+    // A handle at the shared vertex holds both pieces with one more each.
+    EXPECT_TRUE(precompute(v, bowtie, H{0, 2, 3}));
+    EXPECT_FALSE(precompute(v, bowtie, H{0, 2}));
+}
+
 TEST(ArapSolve, RejectsWrongSizesUnreservedScratchAndNonFiniteTargets) {
     const Figure f = testing::stickFigure();
     const auto data = build(f.mesh);

@@ -103,6 +103,93 @@ std::uint32_t findRoot(std::vector<std::uint32_t>& parent, std::uint32_t i) {
     return i;
 }
 
+// Step 1's energy vanishes exactly on the similarities of each piece of triangles joined by
+// shared edges (4 degrees of freedom), so every piece must have two held vertices: handles, or
+// vertices it shares with a piece already held. Pieces touching at one vertex (a bow-tie) are
+// separate pieces: one of them with no handle of its own still turns and scales about the
+// shared vertex, and the factorization, though it may "succeed" with a pivot near 1e-15, flings
+// it away.
+Status checkPiecesHeld(std::span<const std::array<std::uint32_t, 3>> triangles,
+                       const std::vector<std::uint8_t>& isHandle) {
+    const std::size_t nF = triangles.size();
+    std::vector<std::uint32_t> parent(nF);
+    std::iota(parent.begin(), parent.end(), 0u);
+    struct EdgeUse {
+        std::uint64_t key;
+        std::uint32_t tri;
+        bool operator<(const EdgeUse& o) const {
+            return key < o.key || (key == o.key && tri < o.tri);
+        }
+    };
+    std::vector<EdgeUse> edges;
+    edges.reserve(nF * 3);
+    for (std::uint32_t t = 0; t < nF; ++t) {
+        for (int e = 0; e < 3; ++e) {
+            const std::uint32_t a = triangles[t][static_cast<std::size_t>(e)];
+            const std::uint32_t b = triangles[t][static_cast<std::size_t>((e + 1) % 3)];
+            edges.push_back({(std::uint64_t{std::min(a, b)} << 32) | std::max(a, b), t});
+        }
+    }
+    std::sort(edges.begin(), edges.end());
+    for (std::size_t i = 1; i < edges.size(); ++i) {
+        if (edges[i].key == edges[i - 1].key) {
+            parent[findRoot(parent, edges[i].tri)] = findRoot(parent, edges[i - 1].tri);
+        }
+    }
+    // Each piece's vertices, as (piece, vertex) pairs without repeats.
+    std::vector<std::uint64_t> members;
+    members.reserve(nF * 3);
+    for (std::uint32_t t = 0; t < nF; ++t) {
+        const std::uint64_t piece = findRoot(parent, t);
+        for (std::uint32_t v : triangles[t]) {
+            members.push_back((piece << 32) | v);
+        }
+    }
+    std::sort(members.begin(), members.end());
+    members.erase(std::unique(members.begin(), members.end()), members.end());
+    // Hold pieces until nothing changes: a held piece holds every vertex it has.
+    std::vector<std::uint8_t> held(isHandle.begin(), isHandle.end());
+    std::vector<std::uint8_t> pieceHeld(nF, 0);
+    bool changed = true;
+    while (changed) {
+        changed = false;
+        for (std::size_t i = 0; i < members.size();) {
+            const std::uint64_t piece = members[i] >> 32;
+            std::size_t j = i;
+            int count = 0;
+            for (; j < members.size() && (members[j] >> 32) == piece; ++j) {
+                count += held[members[j] & 0xffffffffu] != 0 ? 1 : 0;
+            }
+            if (!pieceHeld[piece] && count >= 2) {
+                pieceHeld[piece] = 1;
+                for (std::size_t k = i; k < j; ++k) {
+                    held[members[k] & 0xffffffffu] = 1;
+                }
+                changed = true;
+            }
+            i = j;
+        }
+    }
+    for (std::size_t i = 0; i < members.size();) {
+        const std::uint64_t piece = members[i] >> 32;
+        std::size_t j = i;
+        int handles = 0;
+        for (; j < members.size() && (members[j] >> 32) == piece; ++j) {
+            handles += isHandle[members[j] & 0xffffffffu] != 0 ? 1 : 0;
+        }
+        if (!pieceHeld[piece]) {
+            return fail(Errc::InvalidArgument,
+                        "a connected piece of the mesh (with vertex " +
+                            std::to_string(members[i] & 0xffffffffu) + ") holds " +
+                            std::to_string(handles) +
+                            " handle(s); ARAP needs 2 in every piece (pieces touching at a "
+                            "single vertex are separate pieces)");
+        }
+        i = j;
+    }
+    return {};
+}
+
 Status validate(std::span<const glm::dvec2> rest,
                 std::span<const std::array<std::uint32_t, 3>> triangles,
                 std::span<const std::uint32_t> handles) {
@@ -125,8 +212,6 @@ Status validate(std::span<const glm::dvec2> rest,
         }
     }
     std::vector<std::uint8_t> used(nV, 0);
-    std::vector<std::uint32_t> parent(nV);
-    std::iota(parent.begin(), parent.end(), 0u);
     for (std::size_t t = 0; t < triangles.size(); ++t) {
         const auto& tri = triangles[t];
         for (std::uint32_t v : tri) {
@@ -151,9 +236,6 @@ Status validate(std::span<const glm::dvec2> rest,
         for (std::uint32_t v : tri) {
             used[v] = 1;
         }
-        const std::uint32_t r0 = findRoot(parent, tri[0]);
-        parent[findRoot(parent, tri[1])] = r0;
-        parent[findRoot(parent, tri[2])] = r0;
     }
     for (std::size_t i = 0; i < nV; ++i) {
         if (!used[i]) {
@@ -172,20 +254,7 @@ Status validate(std::span<const glm::dvec2> rest,
         }
         isHandle[h] = 1;
     }
-    // Step 1 needs two handles in every connected piece (a similarity has 4 degrees of freedom).
-    std::vector<std::uint32_t> perPiece(nV, 0);
-    for (std::uint32_t h : handles) {
-        ++perPiece[findRoot(parent, h)];
-    }
-    for (std::uint32_t i = 0; i < nV; ++i) {
-        if (findRoot(parent, i) == i && perPiece[i] < 2) {
-            return fail(Errc::InvalidArgument, "a connected piece of the mesh (with vertex " +
-                                                   std::to_string(i) + ") holds " +
-                                                   std::to_string(perPiece[i]) +
-                                                   " handle(s); ARAP needs 2 in every piece");
-        }
-    }
-    return {};
+    return checkPiecesHeld(triangles, isHandle);
 }
 
 // Step 1's quadratic form (spec 2.9): for each triangle and cyclic ordering (i, j, k), the error
