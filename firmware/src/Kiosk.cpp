@@ -433,13 +433,12 @@ void Kiosk::Impl::start() {
         notes.push_back(e.what());
     }
     dev.buttons->setHandler([this](const drivers::ButtonEvent& e) { onButton(e); });
-    dev.buttons->setStatusHandler(
-        [this](const drivers::DeviceEvent& e) { log::warning("buttons", e.message); });
+    // The drivers log their own status; the kiosk has nothing to add for buttons or touch.
+    dev.buttons->setStatusHandler([](const drivers::DeviceEvent&) {});
     dev.touch->setGestureHandler([this](const drivers::Gesture& g) { onGesture(g); });
     dev.touch->setContactHandler(
         [this](std::span<const drivers::TouchContact> c) { onContacts(c); });
-    dev.touch->setStatusHandler(
-        [this](const drivers::DeviceEvent& e) { log::warning("touch", e.message); });
+    dev.touch->setStatusHandler([](const drivers::DeviceEvent&) {});
     dev.camera->setFrameHandler([this](const drivers::Frame& f) { onPreview(f); });
     dev.camera->setStatusHandler([this](const drivers::DeviceEvent& e) { onCameraStatus(e); });
     cameraConnected = dev.camera->connected();
@@ -1452,8 +1451,7 @@ void Kiosk::Impl::onCameraStatus(const drivers::DeviceEvent& e) {
     if (e.kind == K::Disconnected) {
         cameraConnected = false;
         havePreview = false;
-        page = PageView{};
-        log::error("camera", e.message);
+        page = PageView{};  // the driver has logged it
         if (state == State::Scan || state == State::Capture) {
             showProblem(ProblemKind::CameraGone, e.message, State::Scan);
         } else {
@@ -1461,7 +1459,6 @@ void Kiosk::Impl::onCameraStatus(const drivers::DeviceEvent& e) {
         }
     } else if (e.kind == K::Reconnected || e.kind == K::Connected) {
         cameraConnected = true;
-        log::info("camera", e.message);
         if (state == State::Problem && problem == ProblemKind::CameraGone) {
             enter(problemBack, "camera back: " + e.message);
             if (problemBack == State::Attract) {
@@ -1470,9 +1467,8 @@ void Kiosk::Impl::onCameraStatus(const drivers::DeviceEvent& e) {
         } else {
             note("camera back: " + e.message);
         }
-    } else {
-        log::warning("camera", e.message);
     }
+    // Dropped frames and timeouts: the driver logs them (a run of damaged frames sparingly).
 }
 
 void Kiosk::Impl::onPreview(const drivers::Frame& f) {

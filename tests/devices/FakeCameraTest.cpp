@@ -93,9 +93,9 @@ TEST_F(FakeCameraTest, FaultsOnDemand) {
     ASSERT_TRUE(cam.startPreview());
     cam.corruptNextFrame();
     ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
-    cam.truncateNextFrame();
-    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
     cam.blankNextFrame();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    cam.truncateNextFrame();
     ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
     ASSERT_EQ(kinds(),
               (std::vector<DeviceEventKind>{DeviceEventKind::Dropped, DeviceEventKind::Dropped}));
@@ -104,6 +104,29 @@ TEST_F(FakeCameraTest, FaultsOnDemand) {
     ASSERT_EQ(frames_.size(), 1u);
     EXPECT_LT(cv::norm(frames_[0], cv::NORM_INF), 8.0);  // the blank frame (JPEG noise aside)
     EXPECT_EQ(cam.stats().dropped, 2u);
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));  // a good frame ends that run
+
+    // A camera sending only damaged frames: the run is reported as it starts and then once per
+    // 10 s with its count, not 10 lines a second.
+    const auto dropped = [&] {
+        return std::count_if(events_.begin(), events_.end(), [](const DeviceEvent& e) {
+            return e.kind == DeviceEventKind::Dropped;
+        });
+    };
+    const auto droppedBefore = dropped();
+    for (int i = 0; i < 105; ++i) {  // 10.5 s at 10 fps
+        cam.corruptNextFrame();
+        ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    }
+    EXPECT_EQ(cam.stats().dropped, 2u + 105u);
+    EXPECT_EQ(dropped(), droppedBefore + 2);
+    EXPECT_NE(events_.back().message.find("100 camera frames skipped since the last report"),
+              std::string::npos)
+        << events_.back().message;
+    frames_.clear();
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    EXPECT_EQ(frames_.size(), 1u);
+    events_.clear();
 
     cam.stall();
     ASSERT_TRUE(runFakeTime(loop_, clock_, 1050ms));

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -86,7 +87,18 @@ TEST(V4l2Hw, RealCameraStreamsAPreviewAndTakesAFullResolutionStill) {
     EventLoop loop;
     V4l2CameraConfig config;
     config.device = device;
-    V4l2Camera camera(loop, config);
+    // A Pi 5 always has /dev/video* nodes (its ISP, its decoder): none of them a camera.
+    std::unique_ptr<V4l2Camera> opened;
+    try {
+        opened = std::make_unique<V4l2Camera>(loop, config);
+    } catch (const std::exception& e) {
+        if (!device.empty()) {
+            throw;
+        }
+        skip(std::string("no V4L2 camera among /dev/video*: ") + e.what() +
+             " (set PUPPET_CAMERA_DEVICE)");
+    }
+    V4l2Camera& camera = *opened;
     int frames = 0;
     cv::Size previewSize;
     camera.setFrameHandler([&](const Frame& f) {

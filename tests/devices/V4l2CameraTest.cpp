@@ -265,11 +265,12 @@ TEST_F(V4l2Camera_Fake, BadFramesAreDroppedAndReportedNotFatal) {
     ASSERT_TRUE(cam.startPreview());
     device_->flagErrorOnNextFrame();
     ASSERT_TRUE(frame());
+    ASSERT_TRUE(frame());          // a good one
     device_->truncateNextFrame();  // a short YUYV buffer
     ASSERT_TRUE(frame());
     ASSERT_TRUE(frame());  // a good one
     EXPECT_EQ(cam.stats().dropped, 2u);
-    EXPECT_EQ(frames_.size(), 1u);
+    EXPECT_EQ(frames_.size(), 2u);
     ASSERT_EQ(kinds(),
               (std::vector<DeviceEventKind>{DeviceEventKind::Dropped, DeviceEventKind::Dropped}));
     EXPECT_NE(events_[0].message.find("flagged"), std::string::npos);
@@ -282,11 +283,61 @@ TEST_F(V4l2Camera_Fake, BadFramesAreDroppedAndReportedNotFatal) {
     device_->truncateNextFrame();
     ASSERT_TRUE(frame());
     EXPECT_FALSE(still);
-    EXPECT_NE(events_.back().message.find("truncated"), std::string::npos)
-        << events_.back().message;
+    EXPECT_EQ(events_.back().kind, DeviceEventKind::Dropped);  // the run of two, reported once
     ASSERT_TRUE(frame());
     ASSERT_TRUE(still && *still);
     EXPECT_EQ(cam.stats().dropped, 4u);
+}
+
+TEST(V4l2Scan, AMediaControllerNodeIsLeftToLibcameraUnlessNamed) {
+    // A Pi 5 with a camera module: rp1-cfe nodes list YUYV but stream only inside libcamera's
+    // pipeline. Adopted by the scan, every STREAMON failed and the USB camera was never tried.
+    FakeV4l2Config fc;
+    fc.scene = cv::Mat(480, 640, CV_8UC3, cv::Scalar(200, 200, 200));
+    fc.driver = "rp1-cfe";
+    fc.mediaController = true;
+    FakeClock clock;
+    EventLoop loop{clock};
+    FakeV4l2Device device(fc, clock);
+    V4l2CameraConfig config;
+    config.device.clear();
+    try {
+        V4l2Camera camera(loop, config, device);
+        ADD_FAILURE() << "adopted a media-controller node: " << camera.description();
+    } catch (const std::exception& e) {
+        EXPECT_NE(std::string(e.what()).find("a media-controller node"), std::string::npos)
+            << e.what();
+    }
+    config.device = "/dev/video0";  // named: the technician's choice is tried
+    V4l2Camera named(loop, config, device);
+    EXPECT_TRUE(named.connected());
+}
+
+TEST_F(V4l2Camera_Fake, OnlyDamagedFramesTimeOutLikeNoFramesAndAreReportedSparingly) {
+    // A marginal cable: every buffer arrives, none decodes. Each dequeued buffer used to re-arm
+    // the frame timer, so the stream was never restarted, and each one logged a line.
+    auto& cam = open();
+    ASSERT_TRUE(cam.startPreview());
+    ASSERT_TRUE(frame());
+    events_.clear();
+    for (int i = 0; i < 64; ++i) {  // 2.1 s at 30 fps
+        device_->flagErrorOnNextFrame();
+        ASSERT_TRUE(frame());
+    }
+    EXPECT_EQ(cam.stats().dropped, 64u);
+    const auto count = [&](DeviceEventKind k) {
+        return std::count_if(events_.begin(), events_.end(),
+                             [k](const DeviceEvent& e) { return e.kind == k; });
+    };
+    EXPECT_EQ(count(DeviceEventKind::Dropped), 1) << "one line for the run, not 64";
+    ASSERT_EQ(count(DeviceEventKind::Timeout), 1);
+    EXPECT_NE(events_.back().message.find("no usable frame"), std::string::npos)
+        << events_.back().message;
+    // Good frames again: the preview goes on.
+    const std::size_t before = frames_.size();
+    ASSERT_TRUE(frame());
+    ASSERT_TRUE(frame());
+    EXPECT_EQ(frames_.size(), before + 2);
 }
 
 TEST_F(V4l2Camera_Fake, FramesWhileTheStillsExposureSettlesAreCheckedNotDecoded) {

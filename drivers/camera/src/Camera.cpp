@@ -1,3 +1,5 @@
+#include <algorithm>
+#include <cstdint>
 #include <exception>
 #include <string>
 #include <vector>
@@ -23,6 +25,31 @@ void Camera::report(DeviceEventKind kind, std::string message, Instant time) con
     if (status_) {
         status_(DeviceEvent{kind, std::move(message), time});
     }
+}
+
+void Camera::reportDropped(std::string message, Instant time) {
+    ++droppedRun_;
+    if (droppedRun_ > 1 && time - lastDropReport_ < kDroppedReportInterval) {
+        ++droppedUnreported_;
+        return;
+    }
+    if (droppedUnreported_ > 0) {
+        message = std::to_string(droppedUnreported_ + 1) + " camera frames skipped since the " +
+                  "last report (" + std::to_string(droppedRun_) +
+                  " in a row); the latest: " + message;
+    }
+    droppedUnreported_ = 0;
+    lastDropReport_ = time;
+    report(DeviceEventKind::Dropped, std::move(message), time);
+}
+
+void Camera::decodedFrame() {
+    if (droppedRun_ > 1) {
+        log::info("camera",
+                  "frames decode again after " + std::to_string(droppedRun_) + " damaged ones");
+    }
+    droppedRun_ = 0;
+    droppedUnreported_ = 0;
 }
 
 WaitingCamera::WaitingCamera(EventLoop& loop, Opener open, std::string why, Duration interval)
@@ -118,24 +145,34 @@ Opened<Camera> openCamera(EventLoop& loop, const CameraConfig& config) {
             why += "; " + f;
         }
         // The cameras that failed are tried again, quietly, until one works: the configured
-        // one, or in "auto" V4L2 (a USB camera plugged in later; a camera on the CSI connector
-        // needs a reboot anyway, and libcamera logs every start of its camera manager).
+        // one, and V4L2 (a USB camera plugged in later) after "auto" or "libcamera", cheap
+        // first. libcamera only every kLibcameraRetryEvery-th look: each try starts and stops
+        // a camera manager on the loop's thread and logs a line, and a camera on the CSI
+        // connector needs a reboot anyway.
         std::vector<B> real;
         for (const B& b : backends) {
             const bool again = b.name == config.backend ||
-                               (config.backend == "auto" && b.likely && b.name != "libcamera");
+                               (b.likely && b.name == "v4l2" &&
+                                (config.backend == "auto" || config.backend == "libcamera"));
             if (b.name != "null" && again) {
                 real.push_back(b);
             }
         }
+        std::stable_partition(real.begin(), real.end(),
+                              [](const B& b) { return b.name != "libcamera"; });
         if (real.empty()) {
             opened.device = std::make_unique<NullCamera>(why);
             return opened;
         }
-        auto open = [&loop, config, real = std::move(real)](std::string& failure) {
+        auto open = [&loop, config, real = std::move(real),
+                     looks = std::uint64_t{0}](std::string& failure) mutable {
             std::unique_ptr<Camera> c;
             failure.clear();
+            ++looks;
             for (const B& b : real) {
+                if (b.name == "libcamera" && looks % kLibcameraRetryEvery != 0) {
+                    continue;
+                }
                 try {
                     if ((c = b.make(loop, config))) {
                         return c;

@@ -219,11 +219,12 @@ void FakeCamera::tick() {
     const std::uint64_t seq = sequence_++;
     if (auto s = decodeFrame(PixelFormat::Mjpeg, bytes, size.width, size.height, 0, bgr_); !s) {
         ++stats_.dropped;
-        report(DeviceEventKind::Dropped,
-               "camera frame " + std::to_string(seq) + " skipped: " + s.error().message, now);
+        reportDropped("camera frame " + std::to_string(seq) + " skipped: " + s.error().message,
+                      now);
         return;
     }
     ++stats_.frames;
+    decodedFrame();
     watchdog_.start(config_.frameTimeout);
     emitFrame(Frame{bgr_, now, seq});
 }

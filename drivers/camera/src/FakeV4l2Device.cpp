@@ -143,7 +143,8 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
             copyString(cap->bus_info, sizeof cap->bus_info, config_.busInfo);
             cap->version = 0x060100;
             cap->device_caps = meta ? (V4L2_CAP_META_CAPTURE | V4L2_CAP_STREAMING)
-                                    : (V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING);
+                                    : (V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_STREAMING |
+                                       (config_.mediaController ? V4L2_CAP_IO_MC : 0u));
             cap->capabilities = V4L2_CAP_VIDEO_CAPTURE | V4L2_CAP_META_CAPTURE |
                                 V4L2_CAP_STREAMING | V4L2_CAP_DEVICE_CAPS;
             return 0;

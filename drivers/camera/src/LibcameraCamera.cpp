@@ -470,20 +470,19 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         }
     }
     if (libcamera::FrameBuffer* b = r->findBuffer(preview); b && wantPreview && !filled(b)) {
-        owner.report(DeviceEventKind::Dropped, "camera frame skipped: the pipeline flagged it",
-                     now);
+        owner.reportDropped("camera frame skipped: the pipeline flagged it", now);
     } else if (b && wantPreview) {
         if (auto s = decodeFrame(previewFormat, bytesOf(b), previewSize.width, previewSize.height,
                                  previewStride, bgr);
             s) {
+            owner.decodedFrame();
             owner.emitFrame(
                 Frame{bgr,
                       plausibleTimestamp(
                           fromNanoseconds(static_cast<std::int64_t>(b->metadata().timestamp)), now),
                       b->metadata().sequence});
         } else {
-            owner.report(DeviceEventKind::Dropped, "camera frame skipped: " + s.error().message,
-                         now);
+            owner.reportDropped("camera frame skipped: " + s.error().message, now);
         }
     }
     if (!running) {

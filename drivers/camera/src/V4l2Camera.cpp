@@ -305,6 +305,11 @@ Status V4l2Camera::openDevice() {
                 reject = "not a video capture device";
             } else if (!(caps & V4L2_CAP_STREAMING)) {
                 reject = "no streaming I/O";
+            } else if ((caps & V4L2_CAP_IO_MC) != 0 && path != config_.device) {
+                // A media-controller node (the Pi 5's rp1-cfe with a camera module, an ISP)
+                // streams only once its pipeline is set up: libcamera's, not ours. A USB
+                // camera (uvcvideo) never sets it. Named explicitly, it is still tried.
+                reject = "a media-controller node (for libcamera)";
             } else if (pass == 0 && bus != bus_) {
                 reject = "another port";
             } else if (pass == 1 && card != card_) {
@@ -616,8 +621,6 @@ void V4l2Camera::onReadable(short revents) {
             return;
         }
         gotAny = true;
-        frameTimer_.start(config_.frameTimeout);
-        timeoutsInRow_ = 0;
         if (b.index >= buffers_.size()) {
             lost("the driver returned buffer " + std::to_string(b.index) + " of " +
                  std::to_string(buffers_.size()));
@@ -648,12 +651,16 @@ void V4l2Camera::onReadable(short revents) {
         }
         if (!decoded) {
             ++stats_.dropped;
-            report(DeviceEventKind::Dropped,
-                   "camera frame " + std::to_string(b.sequence) +
-                       " skipped: " + decoded.error().message,
-                   now);
+            reportDropped("camera frame " + std::to_string(b.sequence) +
+                              " skipped: " + decoded.error().message,
+                          now);
         } else {
             ++stats_.frames;
+            decodedFrame();
+            // Only a usable frame counts as one: a camera sending nothing but damaged frames
+            // (a marginal cable) times out, and is restarted and then reopened.
+            frameTimer_.start(config_.frameTimeout);
+            timeoutsInRow_ = 0;
         }
         std::optional<Frame> still;
         if (decoded && pendingStill_ && active_ == stillMode_) {
@@ -696,12 +703,13 @@ void V4l2Camera::onFrameTimeout() {
     const std::string waited =
         std::to_string(static_cast<long long>(toMilliseconds(config_.frameTimeout)));
     if (timeoutsInRow_ >= config_.timeoutsBeforeReopen) {
-        lost("no frame for " + waited + " ms, " + std::to_string(timeoutsInRow_) +
+        lost("no usable frame for " + waited + " ms, " + std::to_string(timeoutsInRow_) +
              " times in a row");
         return;
     }
     report(DeviceEventKind::Timeout,
-           "no frame from the camera for " + waited + " ms; restarting the stream", loop_.now());
+           "no usable frame from the camera for " + waited + " ms; restarting the stream",
+           loop_.now());
     const Stream which = stream_;
     stopStream();
     if (auto s = startStream(which); !s) {

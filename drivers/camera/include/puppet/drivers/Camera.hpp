@@ -107,11 +107,22 @@ protected:
         }
     }
     void report(DeviceEventKind kind, std::string message, Instant time) const;
+    // A damaged frame. A run of them is reported (Dropped, logged) as it starts, then at most
+    // once per kDroppedReportInterval with the count: a camera sending only bad frames would
+    // otherwise log 30 lines a second and push the line that explains it off the staff screen.
+    void reportDropped(std::string message, Instant time);
+    // A frame that decoded: ends a run of damaged ones.
+    void decodedFrame();
 
 private:
     FrameHandler frames_;
     DeviceEventHandler status_;
+    std::uint64_t droppedRun_ = 0;         // damaged frames since the last good one
+    std::uint64_t droppedUnreported_ = 0;  // of them, not reported yet
+    Instant lastDropReport_{};
 };
+
+inline constexpr Duration kDroppedReportInterval = std::chrono::seconds(10);
 
 // No camera at start (a USB camera plugged in later, or one that enumerates after the service
 // started): says so like NullCamera, and asks `open` for one every `interval`. When one opens it
@@ -161,7 +172,10 @@ private:
 };
 
 // The configured backend, then libcamera (if built), then V4L2, then null ("fake" only when
-// asked for); every failure is logged and kept.
+// asked for); every failure is logged and kept. With no camera, a WaitingCamera looks again
+// every second: the configured backend and V4L2, libcamera only every kLibcameraRetryEvery-th
+// time (each try starts a camera manager).
+inline constexpr std::uint64_t kLibcameraRetryEvery = 30;
 Opened<Camera> openCamera(EventLoop& loop, const CameraConfig& config);
 
 }  // namespace puppet::drivers

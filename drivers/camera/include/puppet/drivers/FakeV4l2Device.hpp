@@ -35,6 +35,9 @@ struct FakeV4l2Config {
     std::vector<FakeV4l2Format> formats;  // empty: a typical document camera (see .cpp)
     cv::Mat scene;                        // BGR; every frame shows it, resized to the mode
     int jpegQuality = 90;
+    // The capture node says V4L2_CAP_IO_MC, like the Pi 5's rp1-cfe nodes (streams only once
+    // libcamera has set its media pipeline up).
+    bool mediaController = false;
 };
 
 class FakeV4l2Device final : public V4l2Sys {
