@@ -88,7 +88,8 @@ bool writePng(const std::filesystem::path& file, const display::Image& img,
     chunk(out, "IEND", nullptr, 0);
     std::ofstream f(file, std::ios::binary);
     f.write(reinterpret_cast<const char*>(out.data()), static_cast<std::streamsize>(out.size()));
-    return static_cast<bool>(f);
+    f.close();  // the buffered tail is written here: a full disk shows now, not in a destructor
+    return !f.fail();
 }
 
 Result<std::unique_ptr<Recorder>> Recorder::open(const std::filesystem::path& dir,

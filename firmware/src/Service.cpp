@@ -1,3 +1,4 @@
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -177,7 +178,38 @@ std::mutex gRingMutex;
 std::deque<std::string> gRing;
 constexpr std::size_t kRingSize = 400;
 std::FILE* gLogFile = nullptr;
+std::string gLogPath;
+std::uint64_t gLogBytes = 0;  // in the current file
+std::uint64_t gLogMax = kMaxLogFileBytes;
 std::atomic<bool> gJournal{false};
+
+// Under gRingMutex.
+void openLogFile() {
+    gLogFile = std::fopen(gLogPath.c_str(), "a");
+    if (gLogFile == nullptr) {
+        std::fprintf(stderr, "puppet-kiosk: cannot open the log file %s: %s\n", gLogPath.c_str(),
+                     std::strerror(errno));
+        return;
+    }
+    const long at = std::ftell(gLogFile);
+    gLogBytes = at > 0 ? static_cast<std::uint64_t>(at) : 0;
+}
+
+// Under gRingMutex: FILE -> FILE.1, and a new FILE.
+void rotateLogFile() {
+    std::fclose(gLogFile);
+    gLogFile = nullptr;
+    const std::string older = gLogPath + ".1";
+    if (std::rename(gLogPath.c_str(), older.c_str()) != 0) {
+        std::fprintf(stderr, "puppet-kiosk: cannot rotate the log file %s: %s\n", gLogPath.c_str(),
+                     std::strerror(errno));
+        // Not growing without bound either: start it again.
+        gLogFile = std::fopen(gLogPath.c_str(), "w");
+        gLogBytes = 0;
+        return;
+    }
+    openLogFile();
+}
 
 void remember(log::Level level, std::string_view component, std::string_view message,
               const char* stamp) {
@@ -185,8 +217,13 @@ void remember(log::Level level, std::string_view component, std::string_view mes
                        ": " + std::string(message);
     const std::lock_guard lock(gRingMutex);
     if (gLogFile != nullptr) {
-        std::fprintf(gLogFile, "%s\n", line.c_str());
-        std::fflush(gLogFile);
+        if (gLogBytes + line.size() + 1 > gLogMax && gLogBytes > 0) {
+            rotateLogFile();
+        }
+        if (gLogFile != nullptr && std::fprintf(gLogFile, "%s\n", line.c_str()) > 0) {
+            gLogBytes += line.size() + 1;
+            std::fflush(gLogFile);
+        }
     }
     gRing.push_back(std::move(line));
     while (gRing.size() > kRingSize) {
@@ -244,15 +281,18 @@ bool stderrIsJournal() {
 
 }  // namespace
 
-void installLogSink(const std::string& logFile) {
+void installLogSink(const std::string& logFile, std::uint64_t maxFileBytes) {
     {
         const std::lock_guard lock(gRingMutex);
         if (gLogFile != nullptr) {
             std::fclose(gLogFile);
             gLogFile = nullptr;
         }
+        gLogPath = logFile;
+        gLogMax = std::max<std::uint64_t>(maxFileBytes, 1024);
+        gLogBytes = 0;
         if (!logFile.empty()) {
-            gLogFile = std::fopen(logFile.c_str(), "a");
+            openLogFile();
         }
     }
 #if PUPPET_HAVE_SYSTEMD

@@ -13,7 +13,7 @@ target_compile_definitions(puppet_firmware_sessions PUBLIC
   PUPPET_TEST_ASSETS_DIR="${PROJECT_BINARY_DIR}/assets")
 
 puppet_test(firmware_tests LABEL unit
-  SOURCES BoardConfigTest.cpp FailureStreakTest.cpp PartsTest.cpp
+  SOURCES BoardConfigTest.cpp FailureStreakTest.cpp LogFileTest.cpp PartsTest.cpp
   DEPS puppet::firmware nlohmann_json::nlohmann_json puppet::testalloc)
 # Which display backends the firmware can open in this build (display::builtinBackends).
 if(TARGET puppet::display_kms)

@@ -244,7 +244,7 @@ Status Gallery::writeEntry(EntryId id, const std::vector<std::uint8_t>& bytes, c
     auto written = writeFileAtomically(*fs_, config_.root, name, temp, bytes);
     if (!written) {
         const std::string kept = std::to_string(items_.size()) + " saved entries are untouched";
-        if (written.error() == ENOSPC) {
+        if (written.error() == ENOSPC || written.error() == EDQUOT) {  // no room, or no quota
             log::warning(kComponent, "disk full while writing " + name);
             return fail(Errc::IoError,
                         "the disk is full: " + std::string(what) + " was not saved (" + kept + ")");
@@ -435,8 +435,12 @@ void Gallery::enforceBounds(EntryId keep) {
         }
         items_.pop_back();
         removed = true;
-        log::info(kComponent, "removed the oldest entry " + fileName(oldest.id) + " (" +
-                                  oldest.name + ") to stay within the gallery's bounds");
+        // At open (keep 0) it is the bounds that changed, not a new save: staff should see it.
+        log::write(keep == 0 ? log::Level::Warning : log::Level::Info, kComponent,
+                   "removed the oldest entry " + fileName(oldest.id) + " (" + oldest.name +
+                       ") to stay within the gallery's bounds (" +
+                       std::to_string(config_.maxEntries) + " entries, " +
+                       std::to_string(config_.maxTotalBytes) + " bytes)");
     }
     if (removed) {
         (void)fs_->fsyncDirectory(config_.root);

@@ -128,8 +128,17 @@ public:
         }
         std::unique_ptr<DIR, int (*)(DIR*)> guard(dir, &::closedir);
         std::vector<DirEntry> out;
-        errno = 0;
-        while (const dirent* e = ::readdir(dir)) {
+        for (;;) {
+            // errno is cleared before each readdir: a skipped entry's failed fstatat must not
+            // turn the end of the folder into an error.
+            errno = 0;
+            const dirent* e = ::readdir(dir);
+            if (e == nullptr) {
+                if (errno != 0) {
+                    return tl::unexpected(errno);
+                }
+                break;
+            }
             const std::string name = e->d_name;
             if (name == "." || name == "..") {
                 continue;
@@ -141,10 +150,6 @@ public:
             out.push_back(
                 DirEntry{name, S_ISDIR(st.st_mode),
                          S_ISREG(st.st_mode) ? static_cast<std::uint64_t>(st.st_size) : 0});
-            errno = 0;
-        }
-        if (errno != 0) {
-            return tl::unexpected(errno);
         }
         std::sort(out.begin(), out.end(),
                   [](const DirEntry& a, const DirEntry& b) { return a.name < b.name; });

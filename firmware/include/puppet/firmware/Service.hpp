@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <string>
@@ -72,8 +73,11 @@ void blockTerminationSignals();
 
 // Where log lines go: the journal when stderr is connected to it (JOURNAL_STREAM) and the build
 // has libsystemd, else stderr with a timestamp; optionally also a file. Every line is also kept
-// in a ring of the latest lines for the staff screen.
-void installLogSink(const std::string& logFile = {});
+// in a ring of the latest lines for the staff screen. The file shares its disk with the gallery
+// and the kiosk runs for months: past `maxFileBytes` it is renamed to FILE.1 (replacing the
+// older one) and started again, so the log never holds more than twice that.
+inline constexpr std::uint64_t kMaxLogFileBytes = 8ull << 20;
+void installLogSink(const std::string& logFile = {}, std::uint64_t maxFileBytes = kMaxLogFileBytes);
 std::vector<std::string> recentLogLines(std::size_t max = 200);
 bool loggingToJournal();
 
