@@ -1,7 +1,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -236,7 +236,9 @@ TEST_F(BoardFallback, AGoodBoardIsUsedAsItIs) {
 TEST_F(BoardFallback, ABrokenCustomBoardRunsOnThePackagedBoardOfItsName) {
     // The technician's copy of the Pi's board with a value out of range.
     std::ifstream in(packaged() / "rpi5" / "board.json");
-    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    std::ostringstream read;
+    read << in.rdbuf();
+    std::string text = read.str();
     const std::string from = "\"rotation\": 0,";
     ASSERT_NE(text.find(from), std::string::npos);
     text.replace(text.find(from), from.size(), "\"rotation\": 45,");

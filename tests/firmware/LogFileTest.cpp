@@ -1,7 +1,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
+#include <sstream>
 #include <string>
 #include <unistd.h>
 
@@ -15,7 +15,9 @@ namespace {
 
 std::string slurp(const std::filesystem::path& p) {
     std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+    std::ostringstream text;
+    text << in.rdbuf();  // not istreambuf_iterator: g++ -O3 -Werror sees a null dereference
+    return text.str();
 }
 
 TEST(LogFile, IsRotatedAtItsSizeSoItNeverFillsTheGallerysDisk) {
