@@ -126,7 +126,7 @@ void Kiosk::Impl::renderStaffText() {
                     std::to_string(h) + "  camera " + std::string(dev.camera->backendName()) +
                     " (" + (cameraConnected ? "connected" : "NOT CONNECTED") + ")");
     // The camera and touchscreen as they are now: one found after the start names itself.
-    lines.push_back("buttons " + dev.buttonsBackend + "  touch " +
+    lines.push_back("buttons " + std::string(dev.buttons->backendName()) + "  touch " +
                     std::string(dev.touch->backendName()) + "  gallery " + dev.galleryBackend +
                     " " + std::to_string(dev.gallery ? dev.gallery->size() : 0) + " entries at " +
                     opt.board.storage.gallery);

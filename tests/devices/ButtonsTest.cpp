@@ -2,7 +2,9 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -218,13 +220,91 @@ TEST(ButtonsFactory, MissingGpioChipIsReportedAndTheKioskRunsOnNull) {
     auto opened = openButtons(loop, config);
     ASSERT_TRUE(opened.device);
     EXPECT_EQ(opened.backend, "null");
-    EXPECT_TRUE(opened.device->names().empty());
+    EXPECT_EQ(opened.device->backendName(), "null");
 #if PUPPET_HAVE_GPIOD
     ASSERT_EQ(opened.failures.size(), 1u);
     EXPECT_NE(opened.failures[0].find("gpiod: GPIO chip '/dev/gpiochip-that-does-not-exist'"),
               std::string::npos)
         << opened.failures[0];
+    // Looked for again (a USB GPIO adapter that enumerates late), under the configured names.
+    auto* waiting = dynamic_cast<WaitingButtons*>(opened.device.get());
+    ASSERT_NE(waiting, nullptr);
+    EXPECT_FALSE(waiting->connected());
+    EXPECT_EQ(opened.device->names(), std::vector<std::string>{"capture"});
+#else
+    EXPECT_TRUE(opened.device->names().empty());
 #endif
+}
+
+// Buttons a test presses and unplugs.
+class FakeButtons final : public Buttons {
+public:
+    explicit FakeButtons(std::vector<std::string> names) : names_(std::move(names)) {}
+    std::string_view backendName() const override { return "fake"; }
+    const std::vector<std::string>& names() const override { return names_; }
+    bool pressed(std::size_t button) const override { return button == down_; }
+    void press(std::size_t button, Instant t) {
+        down_ = button;
+        emit(ButtonEvent{button, names_[button], ButtonAction::Press, t, {}, false});
+    }
+    void unplug(Instant t) { report(DeviceEventKind::Error, "its GPIO line stopped", t); }
+
+private:
+    std::vector<std::string> names_;
+    std::size_t down_ = 99;
+};
+
+TEST(WaitingButtons, FindsButtonsThatComeLateAndAgainAfterTheyGo) {
+    FakeClock clock;
+    EventLoop loop(clock);
+    int opens = 0;
+    bool available = false;
+    FakeButtons* current = nullptr;
+    auto open = [&](std::string& why) -> std::unique_ptr<Buttons> {
+        ++opens;
+        if (!available) {
+            why = "no chip";
+            return nullptr;
+        }
+        // The adapter came back with one line missing: "next" only.
+        auto b = std::make_unique<FakeButtons>(std::vector<std::string>{"next"});
+        current = b.get();
+        return b;
+    };
+    WaitingButtons buttons(loop, open, {"play", "next", "turn"}, nullptr, "no chip at start");
+    std::vector<DeviceEvent> status;
+    std::vector<std::pair<std::size_t, std::string>> pressed;
+    buttons.setStatusHandler([&](const DeviceEvent& e) { status.push_back(e); });
+    buttons.setHandler(
+        [&](const ButtonEvent& e) { pressed.emplace_back(e.button, std::string(e.name)); });
+    ASSERT_TRUE(runFakeTime(loop, clock, 2500ms));
+    EXPECT_EQ(opens, 2);
+    EXPECT_FALSE(buttons.connected());
+    available = true;
+    ASSERT_TRUE(runFakeTime(loop, clock, 1s));
+    ASSERT_TRUE(buttons.connected());
+    EXPECT_EQ(buttons.backendName(), "fake");
+    ASSERT_EQ(status.size(), 1u);
+    EXPECT_EQ(status[0].kind, DeviceEventKind::Reconnected);
+    // Its events carry the configured index and name.
+    current->press(0, clock.now());
+    ASSERT_EQ(pressed.size(), 1u);
+    EXPECT_EQ(pressed[0], (std::pair<std::size_t, std::string>{1, "next"}));
+    EXPECT_TRUE(buttons.pressed(1));
+    EXPECT_FALSE(buttons.pressed(0));
+    // Unplugged: let go (outside the inner buttons' own callback) and looked for again.
+    available = false;
+    current->unplug(clock.now());
+    ASSERT_TRUE(runFakeTime(loop, clock, 10ms));
+    EXPECT_FALSE(buttons.connected());
+    EXPECT_EQ(status.back().kind, DeviceEventKind::Disconnected);
+    const int before = opens;
+    ASSERT_TRUE(runFakeTime(loop, clock, 3s));
+    EXPECT_EQ(opens, before + 3);
+    available = true;
+    ASSERT_TRUE(runFakeTime(loop, clock, 1s));
+    EXPECT_TRUE(buttons.connected());
+    EXPECT_EQ(status.back().kind, DeviceEventKind::Reconnected);
 }
 
 TEST(ButtonsFactory, ForcedScriptFromAFile) {

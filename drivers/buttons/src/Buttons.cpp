@@ -273,6 +273,106 @@ void ScriptedButtons::fire() {
     }
 }
 
+WaitingButtons::WaitingButtons(EventLoop& loop, Opener open, std::vector<std::string> names,
+                               std::unique_ptr<Buttons> initial, std::string why, Duration interval)
+    : loop_(loop),
+      open_(std::move(open)),
+      names_(std::move(names)),
+      why_(std::move(why)),
+      interval_(interval),
+      timer_(loop, [this] { look(); }),
+      loseTimer_(loop, [this] { lose(); }) {
+    if (initial) {
+        problems_ = initial->problems();
+        adopt(std::move(initial));
+    } else {
+        timer_.start(interval_);
+    }
+}
+
+WaitingButtons::~WaitingButtons() = default;
+
+std::string_view WaitingButtons::backendName() const {
+    return inner_ ? inner_->backendName() : "null";
+}
+
+bool WaitingButtons::pressed(std::size_t button) const {
+    if (!inner_) {
+        return false;
+    }
+    for (std::size_t i = 0; i < toOurs_.size(); ++i) {
+        if (toOurs_[i] == button) {
+            return inner_->pressed(i);
+        }
+    }
+    return false;
+}
+
+void WaitingButtons::adopt(std::unique_ptr<Buttons> inner) {
+    inner_ = std::move(inner);
+    toOurs_.clear();
+    for (const auto& n : inner_->names()) {
+        std::size_t ours = 0;
+        while (ours < names_.size() && names_[ours] != n) {
+            ++ours;
+        }
+        toOurs_.push_back(ours);  // names_.size(): not a configured button (not passed on)
+    }
+    inner_->setHandler([this](const ButtonEvent& e) {
+        if (e.button >= toOurs_.size() || toOurs_[e.button] >= names_.size()) {
+            return;
+        }
+        ButtonEvent out = e;
+        out.button = toOurs_[e.button];
+        out.name = names_[out.button];
+        emit(out);
+    });
+    inner_->setStatusHandler([this](const DeviceEvent& e) {
+        forward(e);  // the inner buttons logged it
+        if (e.kind == DeviceEventKind::Error || e.kind == DeviceEventKind::Disconnected) {
+            loseTimer_.start(Duration::zero());
+        }
+    });
+}
+
+void WaitingButtons::lose() {
+    if (!inner_) {
+        return;
+    }
+    inner_.reset();
+    toOurs_.clear();
+    report(DeviceEventKind::Disconnected,
+           "the buttons stopped reporting; looking for them again every " +
+               std::to_string(static_cast<long long>(toMilliseconds(interval_))) + " ms",
+           loop_.now());
+    timer_.start(interval_);
+}
+
+void WaitingButtons::look() {
+    std::string why;
+    std::unique_ptr<Buttons> found;
+    try {
+        found = open_(why);
+    } catch (const std::exception& e) {
+        why = e.what();
+    }
+    if (!found) {
+        if (!why.empty() && why != why_) {
+            log::debug("buttons", "still no buttons: " + why);
+            why_ = std::move(why);
+        }
+        timer_.start(interval_);
+        return;
+    }
+    problems_ = found->problems();
+    adopt(std::move(found));
+    std::string which;
+    for (const auto& n : inner_->names()) {
+        which += (which.empty() ? "" : ", ") + n;
+    }
+    report(DeviceEventKind::Reconnected, "buttons found: " + which, loop_.now());
+}
+
 Opened<Buttons> openButtons(EventLoop& loop, const ButtonsConfig& config) {
     using B = Backend<Buttons, ButtonsConfig>;
     std::vector<B> backends;
@@ -287,7 +387,36 @@ Opened<Buttons> openButtons(EventLoop& loop, const ButtonsConfig& config) {
     backends.push_back(B{"null", false, [](EventLoop&, const ButtonsConfig&) {
                              return std::unique_ptr<Buttons>(new NullButtons());
                          }});
-    return openFirst<Buttons, ButtonsConfig>(backends, config.backend, loop, config, "buttons");
+    auto opened =
+        openFirst<Buttons, ButtonsConfig>(backends, config.backend, loop, config, "buttons");
+#if PUPPET_HAVE_GPIOD
+    const bool gpiod = opened.backend == "gpiod";
+    const bool gpiodFailed = opened.backend == "null" && !config.gpio.buttons.empty() &&
+                             (config.backend == "gpiod" || config.backend == "auto");
+    if (gpiod || gpiodFailed) {
+        std::vector<std::string> names;
+        for (const auto& b : config.gpio.buttons) {
+            names.push_back(b.name);
+        }
+        std::string why = "no buttons";
+        for (const auto& f : opened.failures) {
+            why += "; " + f;
+        }
+        auto open = [&loop, gpio = config.gpio](std::string& failure) {
+            failure.clear();
+            try {
+                return std::unique_ptr<Buttons>(new GpiodButtons(loop, gpio));
+            } catch (const std::exception& e) {
+                failure = e.what();
+            }
+            return std::unique_ptr<Buttons>();
+        };
+        opened.device = std::make_unique<WaitingButtons>(
+            loop, std::move(open), std::move(names),
+            gpiod ? std::move(opened.device) : std::unique_ptr<Buttons>(), std::move(why));
+    }
+#endif
+    return opened;
 }
 
 }  // namespace puppet::drivers

@@ -123,6 +123,12 @@ protected:
         }
     }
     void report(DeviceEventKind kind, std::string message, Instant time) const;
+    // Passes an event on without logging it (a wrapper of buttons that logged it already).
+    void forward(const DeviceEvent& e) const {
+        if (status_) {
+            status_(e);
+        }
+    }
     std::vector<std::string> problems_;
 
 private:
@@ -177,7 +183,44 @@ private:
     Timer timer_;
 };
 
+// Buttons that come and go: a GPIO chip missing at start (a USB GPIO adapter that enumerates
+// late) or lost while running (a loose plug, a hub reset). Without buttons it asks `open` every
+// `interval`; when the buttons it has report Error or Disconnected (their lines stopped
+// reporting), it lets them go and asks again. names() are the configured buttons throughout,
+// and events carry those names, whatever subset the inner buttons have.
+class WaitingButtons final : public Buttons {
+public:
+    // Returns buttons, or nullptr with `why` set; called on the loop's thread.
+    using Opener = std::function<std::unique_ptr<Buttons>(std::string& why)>;
+    WaitingButtons(EventLoop& loop, Opener open, std::vector<std::string> names,
+                   std::unique_ptr<Buttons> initial, std::string why,
+                   Duration interval = std::chrono::seconds(1));
+    ~WaitingButtons() override;
+
+    std::string_view backendName() const override;
+    const std::vector<std::string>& names() const override { return names_; }
+    bool pressed(std::size_t button) const override;
+    bool connected() const { return inner_ != nullptr; }
+
+private:
+    void adopt(std::unique_ptr<Buttons> inner);
+    void look();
+    void lose();
+
+    EventLoop& loop_;
+    Opener open_;
+    std::vector<std::string> names_;
+    std::string why_;
+    Duration interval_;
+    std::unique_ptr<Buttons> inner_;
+    std::vector<std::size_t> toOurs_;  // inner index -> index into names_
+    Timer timer_;
+    Timer loseTimer_;  // lets go of the inner buttons outside their own callback
+};
+
 // The configured backend, then gpiod (if built), then null; every failure is logged and kept.
+// gpiod buttons are held in a WaitingButtons, so a chip that is missing or goes away is looked
+// for again every second.
 Opened<Buttons> openButtons(EventLoop& loop, const ButtonsConfig& config);
 
 }  // namespace puppet::drivers
