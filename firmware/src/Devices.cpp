@@ -488,6 +488,7 @@ void openOtherDevices(drivers::EventLoop& loop, Devices& d, const BoardConfig& b
         cc.backend = board.camera.backends.empty() ? "auto" : board.camera.backends.front();
         cc.v4l2.device = board.camera.device;
         cc.v4l2.preview = {board.camera.previewWidth, board.camera.previewHeight};
+        cc.v4l2.previewFps = board.camera.previewFps;
         cc.v4l2.maxStill = {board.camera.stillWidth, board.camera.stillHeight};
         cc.libcamera.cameraId = cc.backend == "libcamera" ? board.camera.device : std::string();
         cc.libcamera.preview = {board.camera.previewWidth, board.camera.previewHeight};

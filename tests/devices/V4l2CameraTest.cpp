@@ -201,6 +201,16 @@ TEST_F(V4l2Camera_Fake, OpenNegotiateAndStreamInTheV4l2Order) {
     EXPECT_EQ(device_->mappedBuffers(), 0);
 }
 
+TEST_F(V4l2Camera_Fake, ThePreviewAsksForTheBoardsRateAndAStillForTheFastest) {
+    // Each preview frame is decoded on the loop's thread: the board's 15 fps, not always 30.
+    config_.previewFps = 15;
+    auto& cam = open();
+    ASSERT_TRUE(cam.startPreview());
+    EXPECT_DOUBLE_EQ(device_->requestedFps(), 15.0);
+    ASSERT_TRUE(cam.captureStill([](Result<Frame>) {}));
+    EXPECT_DOUBLE_EQ(device_->requestedFps(), 30.0);
+}
+
 TEST_F(V4l2Camera_Fake, PreviewFramesAreDecodedYuyvOfTheScene) {
     auto& cam = open();
     ASSERT_TRUE(cam.startPreview());

@@ -217,9 +217,15 @@ int FakeV4l2Device::ioctl(int fd, unsigned long request, void* arg) {
             encodePayload();
             return 0;
         }
-        case VIDIOC_S_PARM:
+        case VIDIOC_S_PARM: {
             log("S_PARM");
+            const auto* parm = static_cast<const v4l2_streamparm*>(arg);
+            const auto& tpf = parm->parm.capture.timeperframe;
+            if (tpf.numerator > 0) {
+                fps_ = static_cast<double>(tpf.denominator) / tpf.numerator;
+            }
             return 0;
+        }
         case VIDIOC_REQBUFS: {
             auto* r = static_cast<v4l2_requestbuffers*>(arg);
             log("REQBUFS " + std::to_string(r->count));

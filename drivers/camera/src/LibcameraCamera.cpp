@@ -84,6 +84,8 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
           config(std::move(c)),
           owner(o),
           stillTimer(l, [this] { onStillTimeout(); }),
+          frameTimer(l, [this] { onFrameTimeout(); }),
+          reopenTimer(l, [this] { reopen(); }),
           retryTimer(l, [this] { retryRefused(); }),
           completedWatch(l, completedWake.fd(), POLLIN, [this](short) { drainCompleted(); }) {}
     ~Impl() { teardown(); }
@@ -102,6 +104,8 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
     void drainCompleted();
     void process(libcamera::Request* r);
     void onStillTimeout();
+    void onFrameTimeout();
+    void reopen();  // set up again after a teardown, retried until it works
     void retryRefused();
     void finishStill(Result<Frame> r);
     std::span<const std::uint8_t> bytesOf(libcamera::FrameBuffer* b);
@@ -129,6 +133,9 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
     StillHandler pendingStill;
     cv::Mat bgr;
     Timer stillTimer;
+    Timer frameTimer;  // re-armed by every usable frame while running
+    int timeoutsInRow = 0;
+    Timer reopenTimer;
     // Requests the camera refused to queue: tried again every kRetry, so the pool of a few
     // requests does not shrink until the preview dies.
     static constexpr Duration kRetry = std::chrono::milliseconds(100);
@@ -281,6 +288,7 @@ Status LibcameraCamera::Impl::start() {
         return fail(Errc::DeviceError, "camera " + id + " does not start: " + errnoText(-r));
     }
     running = true;
+    frameTimer.start(config.frameTimeout);
     for (auto& r : requests) {
         // Cancelled by the last stop() (or completed while stopping): libcamera refuses a
         // request that was not reused.
@@ -302,6 +310,7 @@ void LibcameraCamera::Impl::stop() {
     stillOnRequest = false;
     refused.clear();  // start() queues every request afresh
     retryTimer.stop();
+    frameTimer.stop();
     // What the stopped session completed is stale: start() requeues those requests itself.
     std::lock_guard lock(completedMutex);
     completedCount = 0;
@@ -437,7 +446,7 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         if (r->findBuffer(still) != nullptr) {
             stillOnRequest = false;
         }
-        owner.report(DeviceEventKind::Dropped, "camera " + id + ": a request was cancelled", now);
+        owner.reportDropped("camera " + id + ": a request was cancelled", now);
         if ((wantPreview || pendingStill) && rearm(r)) {
             queue(r);
         }
@@ -453,7 +462,7 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         return b->metadata().status == libcamera::FrameMetadata::FrameSuccess;
     };
     if (stillBuffer != nullptr && pendingStill && !filled(stillBuffer)) {
-        owner.report(DeviceEventKind::Dropped, "camera " + id + ": a still frame was damaged", now);
+        owner.reportDropped("camera " + id + ": a still frame was damaged", now);
         stillBuffer = nullptr;
     }
     if (libcamera::FrameBuffer* b = stillBuffer; b && pendingStill) {
@@ -464,6 +473,8 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         auto s = decodeFrame(stillFormat, bytesOf(b), stillSize.width, stillSize.height,
                              stillStride, f.bgr);
         if (s) {
+            frameTimer.start(config.frameTimeout);
+            timeoutsInRow = 0;
             finishStill(std::move(f));
         } else {
             finishStill(tl::unexpected(s.error()));
@@ -476,6 +487,8 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
                                  previewStride, bgr);
             s) {
             owner.decodedFrame();
+            frameTimer.start(config.frameTimeout);
+            timeoutsInRow = 0;
             owner.emitFrame(
                 Frame{bgr,
                       plausibleTimestamp(
@@ -484,6 +497,9 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         } else {
             owner.reportDropped("camera frame skipped: " + s.error().message, now);
         }
+    } else if (b && filled(b)) {  // not shown (only a still is wanted), but the stream lives
+        frameTimer.start(config.frameTimeout);
+        timeoutsInRow = 0;
     }
     if (!running) {
         return;  // the handler stopped the preview
@@ -527,7 +543,10 @@ void LibcameraCamera::Impl::cameraAdded(std::shared_ptr<libcamera::Camera> c) {
         try {
             impl->setup();
         } catch (const std::exception& e) {
-            impl->owner.report(DeviceEventKind::Error, e.what(), impl->loop.now());
+            // Still enumerating or busy: libcamera says "added" only once, so look again.
+            impl->owner.report(DeviceEventKind::Error, std::string(e.what()) + "; trying again",
+                               impl->loop.now());
+            impl->reopenTimer.start(impl->config.reconnectInterval);
             return;
         }
         impl->owner.report(DeviceEventKind::Reconnected, "camera " + added + " is back",
@@ -546,6 +565,52 @@ void LibcameraCamera::Impl::finishStill(Result<Frame> result) {
     pendingStill = nullptr;
     if (done) {
         done(std::move(result));
+    }
+}
+
+void LibcameraCamera::Impl::onFrameTimeout() {
+    if (!running || !camera) {
+        return;
+    }
+    ++timeoutsInRow;
+    const std::string waited =
+        std::to_string(static_cast<long long>(toMilliseconds(config.frameTimeout)));
+    if (timeoutsInRow >= config.timeoutsBeforeReopen) {
+        owner.report(DeviceEventKind::Timeout,
+                     "no usable frame from camera " + id + " for " + waited + " ms, " +
+                         std::to_string(timeoutsInRow) + " times in a row; setting it up again",
+                     loop.now());
+        timeoutsInRow = 0;
+        teardown();
+        reopen();
+        return;
+    }
+    owner.report(
+        DeviceEventKind::Timeout,
+        "no usable frame from camera " + id + " for " + waited + " ms; restarting the stream",
+        loop.now());
+    stop();
+    if (auto st = start(); !st) {
+        owner.report(DeviceEventKind::Error, st.error().message, loop.now());
+    }
+}
+
+void LibcameraCamera::Impl::reopen() {
+    if (camera) {
+        return;
+    }
+    try {
+        setup();
+    } catch (const std::exception& e) {
+        log::debug(kComponent, std::string("camera not set up yet: ") + e.what());
+        reopenTimer.start(config.reconnectInterval);
+        return;
+    }
+    owner.report(DeviceEventKind::Reconnected, "camera " + id + " is set up again", loop.now());
+    if (wantPreview || pendingStill) {
+        if (auto st = start(); !st) {
+            owner.report(DeviceEventKind::Error, st.error().message, loop.now());
+        }
     }
 }
 

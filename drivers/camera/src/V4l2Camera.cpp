@@ -441,8 +441,12 @@ Status V4l2Camera::startStream(Stream which) {
     }
     v4l2_streamparm parm{};
     parm.type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-    parm.parm.capture.timeperframe.numerator = 1;
-    parm.parm.capture.timeperframe.denominator = 30;
+    // The preview at the board's rate (each frame is decoded on the loop's thread; the driver
+    // takes the nearest it offers), a still's stream as fast as it goes.
+    const double fps = which == Stream::Preview ? std::clamp(config_.previewFps, 1.0, 60.0) : 30.0;
+    parm.parm.capture.timeperframe.numerator = 1000;
+    parm.parm.capture.timeperframe.denominator =
+        static_cast<std::uint32_t>(std::lround(fps * 1000));
     (void)xioctl(VIDIOC_S_PARM, &parm);  // optional: many cameras fix the rate per mode
 
     v4l2_requestbuffers req{};

@@ -47,6 +47,7 @@ struct V4l2CameraConfig {
     std::string device = "/dev/video0";
     std::string match;
     Size preview{640, 480};     // the smallest offered size at least this big, like the still's
+    double previewFps = 30;     // asked for with VIDIOC_S_PARM (the driver picks the nearest)
     Size maxStill{4096, 3072};  // the still is the largest offered size within this
     int bufferCount = 4;
     Duration frameTimeout = std::chrono::seconds(2);  // then Timeout, and the stream restarts
@@ -61,6 +62,13 @@ struct LibcameraConfig {
     Size preview{640, 480};
     Size still{0, 0};  // 0x0: the sensor's full resolution
     Duration stillTimeout = std::chrono::seconds(5);
+    // No usable frame for this long while streaming: Timeout, and the stream restarts; after
+    // timeoutsBeforeReopen of them in a row the camera is released and set up again (every
+    // reconnectInterval until that works), as a stalled pipeline or a USB camera behind
+    // libcamera needs.
+    Duration frameTimeout = std::chrono::seconds(2);
+    int timeoutsBeforeReopen = 2;
+    Duration reconnectInterval = std::chrono::seconds(1);
 };
 
 struct FakeCameraConfig {

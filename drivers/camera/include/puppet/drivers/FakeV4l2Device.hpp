@@ -77,6 +77,7 @@ public:
     // Off: nothing is logged (for allocation tests and benchmarks of the driver alone).
     void setRecordCalls(bool yes) { record_ = yes; }
     bool streaming() const { return streaming_; }
+    double requestedFps() const { return fps_; }  // the last VIDIOC_S_PARM's rate
     int openFds() const { return static_cast<int>(open_.size()); }
     int mappedBuffers() const;
     std::uint32_t framesDelivered() const { return sequence_; }
@@ -121,6 +122,7 @@ private:
     std::vector<Buf> buffers_;
     std::vector<std::uint32_t> doneQueue_;  // oldest first; at most the buffer count
     bool streaming_ = false;
+    double fps_ = 0;
     std::uint32_t fourcc_ = 0;
     int width_ = 0;
     int height_ = 0;
