@@ -622,6 +622,38 @@ TEST(Character, PlaysOnAStage) {
     }
 }
 
+TEST(Character, TheStageReservesTheLargestFrameOfEveryCharacterAtOnce) {
+    // Views and foot variants are meshed apart and differ in size: the first turn to a larger
+    // one must not reallocate the draw list inside a frame.
+    Fixture fx;
+    std::vector<std::unique_ptr<Character>> cast;
+    Stage stage{StageOptions{}};
+    DrawSize want;
+    for (int k = 0; k < 3; ++k) {
+        cast.push_back(std::make_unique<Character>(fx.model));
+        cast.back()->play(fx.clip, fx.binding);
+        stage.add(*cast.back());
+        want += cast.back()->drawSize();
+    }
+    std::size_t largest = 0;
+    for (const auto& view : fx.rig.views) {
+        for (const auto& v : view.variants) {
+            largest = std::max(largest, v.mesh.rest.size());
+        }
+    }
+    EXPECT_GE(cast[0]->drawSize().vertices, largest);
+    DrawList list;
+    ASSERT_TRUE(stage.frame(0, 320, 240, list));
+    EXPECT_GE(list.vertices.capacity(), want.vertices);
+    EXPECT_GE(list.indices.capacity(), want.indices);
+    EXPECT_GE(list.commands.capacity(), want.commands);
+    const auto* data = list.vertices.data();
+    for (int i = 1; i < 60; ++i) {
+        ASSERT_TRUE(stage.frame(i / 30.0, 320, 240, list));
+    }
+    EXPECT_EQ(list.vertices.data(), data) << "the vertices were reallocated";
+}
+
 TEST(Character, ACharacterOffTheStageIsLeftOutNotTheWholeFrame) {
     // A root past float range (a clip whose loops carried it away) made a transform of inf: the
     // renderer refused the whole draw list, every character with it, and the Stage saw no failure.

@@ -301,6 +301,46 @@ glm::dmat4 Character::modelMatrix() const {
     return m;
 }
 
+DrawSize Character::drawSize() const {
+    // The bounds of appendTo(), over both views and every foot variant.
+    DrawSize most;
+    for (const Dir side : {Dir::Left, Dir::Right}) {
+        const rig::View& view = model_->rig().view(side);
+        std::size_t nV = 0, nF = 0;
+        for (const auto& v : view.variants) {
+            nV = std::max(nV, v.mesh.rest.size());
+            nF = std::max(nF, v.mesh.triangles.size());
+        }
+        DrawSize d;
+        d.transforms = 1;
+        d.textures = 1;
+        d.vertices = nV;
+        d.indices = 3 * nF;
+        d.commands = retarget::kGroupCount;
+        for (const auto& layer : view.parts) {
+            if (!layer.drawn) {
+                continue;
+            }
+            d.textures += 1;
+            d.vertices += 4;
+            d.indices += 6;
+            d.commands += 1;
+            if (layer.enclosed) {  // a segment (at most the whole figure) and a chain of quads
+                d.textures += kMaxEnclosureDepth;
+                d.vertices += 4 * kMaxEnclosureDepth;
+                d.indices += 3 * nF + 6 * kMaxEnclosureDepth;
+                d.commands += 1 + kMaxEnclosureDepth;
+            }
+        }
+        most.textures = std::max(most.textures, d.textures);
+        most.vertices = std::max(most.vertices, d.vertices);
+        most.indices = std::max(most.indices, d.indices);
+        most.transforms = std::max(most.transforms, d.transforms);
+        most.commands = std::max(most.commands, d.commands);
+    }
+    return most;
+}
+
 Status Character::appendTo(DrawList& out, const glm::mat4& viewProjection) const {
     if (!haveFrame_) {
         return fail(Errc::InvalidArgument, "appendTo() before update()");

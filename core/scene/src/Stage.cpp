@@ -153,9 +153,28 @@ Stage::Stage(StageOptions options) : options_(std::move(options)) {
     shadow_.ref.pixels = shadow_.pixels.data();
 }
 
+namespace {
+
+// The stage's own quads: backdrop, floor, a page, a shadow per actor.
+DrawSize stageSize(std::size_t actors) {
+    DrawSize d;
+    d.textures = 4 + actors;
+    d.vertices = 4 * (3 + actors);
+    d.indices = 6 * (3 + actors);
+    d.transforms = 3 + actors;
+    d.commands = 3 + actors;
+    return d;
+}
+
+}  // namespace
+
 void Stage::add(Actor& actor) {
     actors_.push_back(Slot{&actor, {}, 0, false, -1});
     order_.reserve(actors_.size());
+    reserve_ = stageSize(actors_.size());
+    for (const Slot& s : actors_) {
+        reserve_ += s.actor->drawSize();
+    }
 }
 
 void Stage::setCamera(CameraRig camera) {
@@ -203,6 +222,7 @@ Status Stage::storyCamera(int width, int height) {
 
 Status Stage::frame(double seconds, int width, int height, DrawList& out) {
     out.clear();
+    out.reserve(reserve_);  // allocates only while the list is smaller than the worst frame
     if (width <= 0 || height <= 0) {
         return fail(Errc::InvalidArgument, "stage: viewport " + std::to_string(width) + "x" +
                                                std::to_string(height) + " is empty");

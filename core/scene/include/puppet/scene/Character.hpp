@@ -66,6 +66,7 @@ public:
     // Actor: update(frame.camera.position) then appendTo(out, frame.viewProjection).
     Status append(const FrameContext& frame, DrawList& out) override;
     const StoryPage* storyPage() const override;
+    DrawSize drawSize() const override;
 
     // The per-frame pipeline for the pose of the last advance(), seen from `camera` (world m).
     Status update(const glm::dvec3& camera);

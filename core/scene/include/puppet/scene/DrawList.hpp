@@ -56,6 +56,21 @@ struct DrawCmd {
     std::uint32_t id = 0;  // who drew it (e.g. part id + 1); the colour of an ID render
 };
 
+// How much one frame may append at most (an actor's largest view and foot variant, every part
+// and clip reference): reserving the sum once keeps later frames from allocating when a
+// character turns to a larger mesh.
+struct DrawSize {
+    std::size_t textures = 0, vertices = 0, indices = 0, transforms = 0, commands = 0;
+    DrawSize& operator+=(const DrawSize& o) {
+        textures += o.textures;
+        vertices += o.vertices;
+        indices += o.indices;
+        transforms += o.transforms;
+        commands += o.commands;
+        return *this;
+    }
+};
+
 struct DrawList {
     glm::vec4 clearColor{1.0f, 1.0f, 1.0f, 1.0f};  // linear, premultiplied RGBA
     std::vector<TextureRef> textures;
@@ -63,6 +78,15 @@ struct DrawList {
     std::vector<std::uint32_t> indices;
     std::vector<glm::mat4> transforms;  // model -> clip space, one per group of commands
     std::vector<DrawCmd> commands;      // drawn in order, back to front
+
+    // Grows the capacities to at least `size` (allocates only when they are smaller).
+    void reserve(const DrawSize& size) {
+        textures.reserve(size.textures);
+        vertices.reserve(size.vertices);
+        indices.reserve(size.indices);
+        transforms.reserve(size.transforms);
+        commands.reserve(size.commands);
+    }
 
     void clear() {
         textures.clear();

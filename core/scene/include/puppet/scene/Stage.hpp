@@ -61,6 +61,8 @@ public:
     virtual Status append(const FrameContext& frame, DrawList& out) = 0;
     // Story mode: the page this actor plays on, or nullptr.
     virtual const StoryPage* storyPage() const { return nullptr; }
+    // The most append() adds in a frame (the Stage reserves the sum of its actors').
+    virtual DrawSize drawSize() const { return {}; }
 };
 
 struct StageOptions {
@@ -132,6 +134,7 @@ private:
     StageOptions options_;
     std::vector<Slot> actors_;
     std::vector<std::uint32_t> order_;
+    DrawSize reserve_;  // the actors' drawSize() and the stage's own quads
     std::vector<ActorFailure> failures_;
     Image backdrop_, floor_, shadow_;
     Camera camera_;
