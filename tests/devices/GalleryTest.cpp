@@ -402,7 +402,9 @@ void expectOneOf(MemoryFileSystem& fs, const GalleryConfig& config,
 }
 
 // Runs `op` on a gallery holding `before`, with the power cut after every possible number of
-// calls, under every crash model; checks the reopened gallery each time.
+// calls, under every crash model; checks the reopened gallery each time. `op` returns whether
+// it succeeded: when the power stayed on, it must have, and the new state (allowed.back()) is
+// owed under every model (a success that is not durable fails here).
 template <class Op>
 void cutEverywhere(const GalleryConfig& config, const std::vector<GalleryEntry>& before, Op op,
                    const std::vector<std::vector<GalleryEntry>>& allowed) {
@@ -410,6 +412,7 @@ void cutEverywhere(const GalleryConfig& config, const std::vector<GalleryEntry>&
         std::size_t steps = 0;
         for (std::size_t n = 0;; ++n) {
             MemoryFileSystem fs;
+            bool ok = false;
             {
                 auto g = Gallery::open(fs, config);
                 ASSERT_TRUE(g);
@@ -417,13 +420,17 @@ void cutEverywhere(const GalleryConfig& config, const std::vector<GalleryEntry>&
                     ASSERT_TRUE((*g)->save(e));
                 }
                 fs.cutPowerAfter(n);
-                op(**g);
+                ok = op(**g);
             }
             const bool cut = fs.powerCut();
             fs.powerCycle(model);
-            expectOneOf(fs, config, allowed,
-                        "model " + std::to_string(static_cast<int>(model)) + ", cut after " +
-                            std::to_string(n) + " calls");
+            const std::string where = "model " + std::to_string(static_cast<int>(model)) +
+                                      ", cut after " + std::to_string(n) + " calls";
+            if (!cut) {
+                EXPECT_TRUE(ok) << where << ": the operation failed with the power on";
+            }
+            const std::vector<std::vector<GalleryEntry>> owed{allowed.back()};
+            expectOneOf(fs, config, cut ? allowed : owed, where);
             if (!cut) {
                 steps = n;
                 break;
@@ -438,7 +445,7 @@ TEST(GalleryPowerCut, SaveInterruptedAtEveryStepKeepsOldOrNew) {
     const auto a = makeEntry("a", 1);
     const auto b = makeEntry("b", 2);
     const auto c = makeEntry("c", 3, 50000);
-    cutEverywhere(memoryConfig(), {a, b}, [&](Gallery& g) { (void)g.save(c); },
+    cutEverywhere(memoryConfig(), {a, b}, [&](Gallery& g) { return static_cast<bool>(g.save(c)); },
                   {{a, b}, {a, b, c}});
 }
 
@@ -446,7 +453,8 @@ TEST(GalleryPowerCut, ReplaceInterruptedAtEveryStepKeepsOldOrNew) {
     const auto a = makeEntry("a", 1);
     const auto b = makeEntry("b", 2);
     const auto b2 = makeEntry("b renamed", 22, 7000);
-    cutEverywhere(memoryConfig(), {a, b}, [&](Gallery& g) { (void)g.replace(2, b2); },
+    cutEverywhere(memoryConfig(), {a, b},
+                  [&](Gallery& g) { return static_cast<bool>(g.replace(2, b2)); },
                   {{a, b}, {a, b2}});
 }
 
@@ -457,7 +465,8 @@ TEST(GalleryPowerCut, SaveThatEvictsInterruptedAtEveryStep) {
     const auto b = makeEntry("b", 2);
     const auto c = makeEntry("c", 3);
     // A cut between the rename and the eviction leaves three files; reopening enforces the bound.
-    cutEverywhere(config, {a, b}, [&](Gallery& g) { (void)g.save(c); }, {{a, b}, {b, c}});
+    cutEverywhere(config, {a, b}, [&](Gallery& g) { return static_cast<bool>(g.save(c)); },
+                  {{a, b}, {b, c}});
 }
 
 TEST(GalleryPowerCut, TheModelCatchesAWriteWithoutFsync) {

@@ -1,6 +1,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <unistd.h>
@@ -18,14 +19,43 @@ Variables vars() {
     return {{"out", "/tmp/out-dir"}, {"build_assets", "/build/assets"}, {"install_prefix", "/usr"}};
 }
 
-// Sets an environment variable for one scope.
+// Sets (or, with nullptr, unsets) an environment variable for one scope, then restores it.
 struct ScopedEnv {
-    ScopedEnv(const char* name, const char* value) : name_(name) { setenv(name, value, 1); }
-    ~ScopedEnv() { unsetenv(name_); }
+    ScopedEnv(const char* name, const char* value) : name_(name) {
+        if (const char* old = std::getenv(name)) {
+            old_ = old;
+        }
+        if (value != nullptr) {
+            setenv(name, value, 1);
+        } else {
+            unsetenv(name);
+        }
+    }
+    ~ScopedEnv() {
+        if (old_) {
+            setenv(name_, old_->c_str(), 1);
+        } else {
+            unsetenv(name_);
+        }
+    }
+    ScopedEnv(const ScopedEnv&) = delete;
+    ScopedEnv& operator=(const ScopedEnv&) = delete;
     const char* name_;
+    std::optional<std::string> old_;
+};
+
+// The variables a board reads, unset for a test of the boards' own values.
+struct CleanBoardEnv {
+    ScopedEnv a{"PUPPET_ASSETS_DIR", nullptr}, b{"PUPPET_GALLERY_DIR", nullptr},
+        c{"PUPPET_CAMERA_DEVICE", nullptr}, d{"PUPPET_TOUCH_DEVICE", nullptr},
+        e{"PUPPET_GPIO_CHIP", nullptr}, f{"PUPPET_DRM_DEVICE", nullptr},
+        g{"PUPPET_DRM_CONNECTOR", nullptr}, h{"PUPPET_LOG_FILE", nullptr},
+        i{"PUPPET_CLIP_SET", nullptr}, j{"PUPPET_CAMERA_BACKEND", nullptr},
+        k{"STATE_DIRECTORY", nullptr};
 };
 
 TEST(BoardConfig, TheShippedBoardsLoad) {
+    const CleanBoardEnv clean;
     for (const char* b : {"sim", "rpi5", "x86-kiosk"}) {
         auto c = loadBoard(puppet::testing::sourceDir() / "board" / b, vars());
         ASSERT_TRUE(c) << b << ": " << c.error().message;
@@ -42,6 +72,7 @@ TEST(BoardConfig, TheShippedBoardsLoad) {
 }
 
 TEST(BoardConfig, SimRunsOnFakesHeadless) {
+    const CleanBoardEnv clean;
     auto c = loadBoard(puppet::testing::sourceDir() / "board" / "sim", vars());
     ASSERT_TRUE(c) << c.error().message;
     EXPECT_EQ(c->display.backends, std::vector<std::string>{"headless"});
@@ -53,6 +84,7 @@ TEST(BoardConfig, SimRunsOnFakesHeadless) {
 }
 
 TEST(BoardConfig, Rpi5NamesItsHardware) {
+    const CleanBoardEnv clean;
     auto c = loadBoard(puppet::testing::sourceDir() / "board" / "rpi5", vars());
     ASSERT_TRUE(c) << c.error().message;
     EXPECT_EQ(c->display.kmsConnector, "DSI-1");
@@ -65,6 +97,7 @@ TEST(BoardConfig, Rpi5NamesItsHardware) {
 }
 
 TEST(BoardConfig, EveryPathHasAnEnvironmentOverride) {
+    const CleanBoardEnv clean;
     ScopedEnv a("PUPPET_GALLERY_DIR", "/data/gallery");
     ScopedEnv b("PUPPET_CAMERA_DEVICE", "/dev/video7");
     ScopedEnv c("PUPPET_TOUCH_DEVICE", "/dev/input/event4");
@@ -82,6 +115,7 @@ TEST(BoardConfig, EveryPathHasAnEnvironmentOverride) {
 }
 
 TEST(BoardConfig, CameraBackendFromTheEnvironment) {
+    const CleanBoardEnv clean;
     {
         // A USB camera on the Pi: V4L2 before the board's libcamera.
         ScopedEnv e("PUPPET_CAMERA_BACKEND", "v4l2");
@@ -108,6 +142,7 @@ TEST(BoardConfig, CameraBackendFromTheEnvironment) {
 }
 
 TEST(BoardConfig, StateDirectoryFromSystemd) {
+    const CleanBoardEnv clean;
     ScopedEnv s("STATE_DIRECTORY", "/var/lib/paper-puppet-test");
     auto c = loadBoard(puppet::testing::sourceDir() / "board" / "rpi5", vars());
     ASSERT_TRUE(c) << c.error().message;
@@ -127,6 +162,7 @@ TEST(BoardConfig, ExpandsVariablesWithDefaults) {
 }
 
 TEST(BoardConfig, RelativePathsAreTheBoardFolders) {
+    const CleanBoardEnv clean;
     auto c = parseBoard(R"({"board": "t", "storage": {"gallery": "g"}, "assets": "a"})",
                         "/boards/t", vars());
     ASSERT_TRUE(c) << c.error().message;
@@ -222,6 +258,7 @@ protected:
         return dir_ / "custom";
     }
     std::filesystem::path packaged() const { return puppet::testing::sourceDir() / "board"; }
+    CleanBoardEnv clean_;
     std::filesystem::path dir_;
 };
 

@@ -10,7 +10,8 @@ target_link_libraries(puppet_firmware_sessions PUBLIC puppet::testsupport
   PRIVATE puppet::warnings nlohmann_json::nlohmann_json)
 target_compile_definitions(puppet_firmware_sessions PUBLIC
   PUPPET_KIOSK_BIN="$<TARGET_FILE:puppet-kiosk>"
-  PUPPET_TEST_ASSETS_DIR="${PROJECT_BINARY_DIR}/assets")
+  PUPPET_TEST_ASSETS_DIR="${PROJECT_BINARY_DIR}/assets"
+  PUPPET_TEST_SESSIONS_DIR="${PROJECT_BINARY_DIR}/test-sessions")
 
 puppet_test(firmware_tests LABEL unit
   SOURCES BoardConfigTest.cpp FailureStreakTest.cpp LogFileTest.cpp PartsTest.cpp

@@ -144,6 +144,7 @@ TEST(SimClock, SkipsAheadAndPausesWithoutGoingBack) {
     SimClock c;
     const auto a = c.now();
     c.skip(5s);
+    const auto r0 = std::chrono::steady_clock::now();  // real time around b..d
     const auto b = c.now();
     EXPECT_GE(b - a, 5s);
     c.skip(-1s);  // ignored
@@ -155,7 +156,10 @@ TEST(SimClock, SkipsAheadAndPausesWithoutGoingBack) {
         EXPECT_EQ(c.now(), p0);  // the simulation's own work takes no time
     }
     const auto d = c.now();
-    EXPECT_LT(d - b, 10ms);  // it goes on from where it stood
+    const auto r1 = std::chrono::steady_clock::now();
+    // It goes on from where it stood: of the real time from b to d, the 30 ms paused are not
+    // counted (exactly, whatever the machine's load).
+    EXPECT_LE(d - b, std::chrono::duration_cast<std::chrono::nanoseconds>(r1 - r0) - 30ms);
     std::this_thread::sleep_for(20ms);
     EXPECT_GE(c.now() - d, 18ms);
     {

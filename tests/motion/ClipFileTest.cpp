@@ -194,8 +194,11 @@ TEST(ClipFile, ValidateNamesTheProblem) {
     c = sampleClip();
     c.info.upAxis = 'W';
     EXPECT_FALSE(validate(c));
-    EXPECT_FALSE(saveClip(c, "/tmp/never-written.clip"));
-    EXPECT_FALSE(std::filesystem::exists("/tmp/never-written.clip"));
+    const auto never = std::filesystem::path(::testing::TempDir()) /
+                       ("never-written-" + std::to_string(::getpid()) + ".clip");
+    std::filesystem::remove(never);
+    EXPECT_FALSE(saveClip(c, never));
+    EXPECT_FALSE(std::filesystem::exists(never));
 }
 
 }  // namespace

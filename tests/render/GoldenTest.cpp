@@ -334,22 +334,23 @@ TEST_F(GoldenCharacter, EnclosedPartIsClippedAtItsParentsEdge) {
     ASSERT_FALSE(cast[0]->frame().back);
     ASSERT_TRUE(c.draw(list));
     EXPECT_TRUE(matchesGolden("enclosed_clip", c.image()));
-    // The head: the body groups alone.
-    DrawList bodyOnly = list;
-    for (auto& cmd : bodyOnly.commands) {
-        cmd.visible = cmd.visible && (cmd.id & 0xffffffu) >= scene::kBodyId;
-    }
-    ASSERT_TRUE(ids.draw(bodyOnly, render::Shading::Ids));
-    std::set<std::pair<int, int>> figure;
-    for (const auto& p : pixelsWhere(ids, [](std::uint32_t id) { return id != 0; })) {
-        figure.insert(p);
-    }
     auto eyePixels = [](const Canvas& canvas) {
         return pixelsWhere(canvas, [](std::uint32_t id) {
             const std::uint32_t p = (id & 0xfffffu) - 1;
             return p == kEyeDL || p == kEyeDR || p == kPupilDL || p == kPupilDR;
         });
     };
+    // The head: the body groups alone (the id's low 20 bits; above them is the character's tag).
+    DrawList bodyOnly = list;
+    for (auto& cmd : bodyOnly.commands) {
+        cmd.visible = cmd.visible && (cmd.id & 0xfffffu) >= scene::kBodyId;
+    }
+    ASSERT_TRUE(ids.draw(bodyOnly, render::Shading::Ids));
+    ASSERT_TRUE(eyePixels(ids).empty()) << "the body-only picture must hold no eye";
+    std::set<std::pair<int, int>> figure;
+    for (const auto& p : pixelsWhere(ids, [](std::uint32_t id) { return id != 0; })) {
+        figure.insert(p);
+    }
     ASSERT_TRUE(ids.draw(list, render::Shading::Ids));
     const auto clipped = eyePixels(ids);
     ASSERT_FALSE(clipped.empty());

@@ -24,7 +24,9 @@ namespace {
 namespace fs = std::filesystem;
 
 int run(const std::string& args, std::string* out = nullptr) {
-    const fs::path log = fs::temp_directory_path() / "puppet-rig-cli-out.txt";
+    // Per process: ctest runs these tests as parallel processes.
+    const fs::path log =
+        fs::temp_directory_path() / ("puppet-rig-cli-out-" + std::to_string(::getpid()) + ".txt");
     const std::string cmd = std::string(PUPPET_CLI) + " " + args + " >" + log.string() + " 2>&1";
     const int status = std::system(cmd.c_str());
     if (out) {
@@ -33,6 +35,8 @@ int run(const std::string& args, std::string* out = nullptr) {
         ss << in.rdbuf();
         *out = ss.str();
     }
+    std::error_code ec;
+    fs::remove(log, ec);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 

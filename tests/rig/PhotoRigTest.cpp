@@ -23,9 +23,8 @@ TEST_P(Photo, ItsAutomaticAnnotationRigs) {
     auto img = image::readImage(path);
     ASSERT_TRUE(img) << img.error().message;
     auto u = annotation::understand(*img);
-    if (!u && u.error().code == Errc::NoFigure) {
-        GTEST_SKIP() << "understanding found no biped figure: " << u.error().message;
-    }
+    // Every one of these photos has a figure (Understand.RealPhotosHaveAFigure): no figure is a
+    // regression, not a reason to skip.
     ASSERT_TRUE(u) << u.error().message;
     const auto& a = u->annotation;
     BuildReport report;

@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/base/Log.hpp>
 #include <puppet/drivers/EventLoop.hpp>
 #include <puppet/drivers/FakeTouchDevice.hpp>
 #include <puppet/drivers/FakeV4l2Device.hpp>
@@ -159,21 +160,32 @@ void BM_EventLoopRound(benchmark::State& state) {
 }
 BENCHMARK(BM_EventLoopRound);
 
-// Saving a 200 KiB rig with a thumbnail (encode, checksum, the atomic write protocol).
+// Saving a 200 KiB rig with a thumbnail (encode, checksum, the atomic write protocol) into a
+// gallery at its bound, the kiosk's usual state: each save also removes the oldest entry.
 void BM_GallerySave(benchmark::State& state) {
     MemoryFileSystem fs;
     puppet::drivers::GalleryConfig config;
     config.root = "/gallery";
     config.maxEntries = 8;
     auto g = Gallery::open(fs, config);
+    if (!g) {
+        state.SkipWithError(g.error().message.c_str());
+        return;
+    }
     GalleryEntry e;
     e.name = "bench";
     e.rig.assign(200 * 1024, 7);
     cv::imencode(".png", photo(160, 120), e.thumbnail);
+    puppet::log::setMinLevel(puppet::log::Level::Warning);  // not an info line per eviction
     for (auto _ : state) {
         auto id = (*g)->save(e);
+        if (!id) {
+            state.SkipWithError(id.error().message.c_str());
+            break;
+        }
         benchmark::DoNotOptimize(id);
     }
+    puppet::log::setMinLevel(puppet::log::Level::Info);
 }
 BENCHMARK(BM_GallerySave)->Unit(benchmark::kMicrosecond);
 

@@ -70,6 +70,9 @@ BENCHMARK(BM_ParseSyntheticBvh)->Unit(benchmark::kMillisecond);
 
 void BM_ParseCmu94(benchmark::State& state) {
     static const std::string text = realFile("motion/cmu/94_01.bvh");
+    if (text.empty()) {  // comparable only with other runs without the data
+        state.SetLabel("synthetic capture: no CMU 94_01 in the data folder");
+    }
     parse(state, text);
 }
 BENCHMARK(BM_ParseCmu94)->Unit(benchmark::kMillisecond);
@@ -83,6 +86,9 @@ BENCHMARK(BM_ParseRokokoDance)->Unit(benchmark::kMillisecond);
 // Forward kinematics of one frame of the 31-joint CMU capture (38 nodes with End Sites).
 void BM_ForwardKinematicsCmu31(benchmark::State& state) {
     static const std::string text = realFile("motion/cmu/94_01.bvh");
+    if (text.empty()) {  // comparable only with other runs without the data
+        state.SetLabel("synthetic capture: no CMU 94_01 in the data folder");
+    }
     auto b = parseBvh(text.empty() ? syntheticCapture(100) : text);
     if (!b) {
         state.SkipWithError(b.error().message.c_str());
@@ -104,6 +110,9 @@ BENCHMARK(BM_ForwardKinematicsCmu31);
 // sample() at a new time every call (interpolating, repeating) on the clip of the 31-joint capture.
 void BM_SampleClipCmu31(benchmark::State& state) {
     static const std::string text = realFile("motion/cmu/94_01.bvh");
+    if (text.empty()) {  // comparable only with other runs without the data
+        state.SetLabel("synthetic capture: no CMU 94_01 in the data folder");
+    }
     auto b = parseBvh(text.empty() ? syntheticCapture(100) : text);
     auto clip = b ? buildClip(*b) : tl::unexpected(b.error());
     if (!clip) {
@@ -124,6 +133,9 @@ BENCHMARK(BM_SampleClipCmu31);
 
 void BM_BuildClipCmu94(benchmark::State& state) {
     static const std::string text = realFile("motion/cmu/94_01.bvh");
+    if (text.empty()) {  // comparable only with other runs without the data
+        state.SetLabel("synthetic capture: no CMU 94_01 in the data folder");
+    }
     auto b = parseBvh(text.empty() ? syntheticCapture(3600) : text);
     if (!b) {
         state.SkipWithError(b.error().message.c_str());
@@ -131,6 +143,10 @@ void BM_BuildClipCmu94(benchmark::State& state) {
     }
     for (auto _ : state) {
         auto c = buildClip(*b);
+        if (!c) {
+            state.SkipWithError(c.error().message.c_str());
+            break;
+        }
         benchmark::DoNotOptimize(c->points.data());
     }
     state.counters["frames"] = b->frameCount;

@@ -81,7 +81,9 @@ std::string Session::dump() const {
 }
 
 std::filesystem::path freshDir(const std::string& name) {
-    const auto d = std::filesystem::temp_directory_path() / ("puppet-kiosk-test-" + name);
+    // In the build tree: each build's sessions apart (two builds testing at once must not
+    // remove each other's folders), and re-used by the next run instead of piling up in /tmp.
+    const auto d = std::filesystem::path(PUPPET_TEST_SESSIONS_DIR) / name;
     std::filesystem::remove_all(d);
     std::filesystem::create_directories(d);
     return d;
@@ -109,6 +111,17 @@ Session runSession(const std::string& script, const std::filesystem::path& out,
     }
     const auto board = options.board.empty() ? sourceDir() / "board" / "sim" : options.board;
     std::string cmd = "env";
+    // A session sees only the environment its test gives it: on a kiosk (or under a unit)
+    // these would send it to the real gallery, camera or service manager.
+    for (const char* name :
+         {"PUPPET_ASSETS_DIR", "PUPPET_GALLERY_DIR", "PUPPET_CAMERA_DEVICE", "PUPPET_TOUCH_DEVICE",
+          "PUPPET_GPIO_CHIP", "PUPPET_DRM_DEVICE", "PUPPET_DRM_CONNECTOR", "PUPPET_LOG_FILE",
+          "PUPPET_CLIP_SET", "PUPPET_CAMERA_BACKEND", "PUPPET_BOARD", "STATE_DIRECTORY",
+          "NOTIFY_SOCKET", "WATCHDOG_USEC", "JOURNAL_STREAM"}) {
+        if (options.env.count(name) == 0) {
+            cmd += std::string(" -u ") + name;
+        }
+    }
     for (const auto& [k, v] : options.env) {
         cmd += " " + k + "=" + quote(v);
     }
