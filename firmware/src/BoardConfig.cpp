@@ -25,7 +25,9 @@ public:
     Obj(const json& j, std::string path, std::vector<std::string>& warnings)
         : j_(j), path_(std::move(path)), warnings_(warnings) {}
 
-    Status check(std::initializer_list<std::string_view> allowed) const {
+    // strict: an unknown key is an error (storage: a misspelt bound must not let the gallery
+    // trim itself to the default at open).
+    Status check(std::initializer_list<std::string_view> allowed, bool strict = false) const {
         if (!j_.is_object()) {
             return fail(Errc::ParseError, where("") + "is not an object");
         }
@@ -33,6 +35,9 @@ public:
             bool ok = false;
             for (auto a : allowed) {
                 ok = ok || a == k;
+            }
+            if (!ok && strict) {
+                return fail(Errc::ParseError, where(k) + "unknown key");
             }
             if (!ok) {
                 warnings_.push_back(where(k) + "unknown key, ignored (misspelt, or meant for " +
@@ -462,7 +467,7 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     }
     if (top.has("storage")) {
         Obj d = top.sub("storage");
-        PUPPET_TRY(d.check({"gallery", "max_entries", "max_bytes"}));
+        PUPPET_TRY(d.check({"gallery", "max_entries", "max_bytes"}, true));
         PUPPET_TRY(d.get("gallery", c.storage.gallery));
         PUPPET_TRY(d.get("max_entries", c.storage.maxEntries));
         PUPPET_TRY(d.get("max_bytes", c.storage.maxBytes));
@@ -590,23 +595,6 @@ Result<BoardConfig> parseBoardFile(const BoardFile& b, const Variables& vars) {
     return c;
 }
 
-// The "board" name of a board file that did not load, when its JSON says one.
-std::string boardName(const std::string& text) {
-    try {
-        const json root = json::parse(text);
-        if (root.is_object() && root.contains("board") && root["board"].is_string()) {
-            return root["board"].get<std::string>();
-        }
-    } catch (const json::exception&) {
-    }
-    return {};
-}
-
-bool safeName(const std::string& name) {
-    return !name.empty() && name.size() <= 64 &&
-           name.find_first_not_of("abcdefghijklmnopqrstuvwxyz0123456789-_") == std::string::npos;
-}
-
 }  // namespace
 
 Result<BoardConfig> loadBoard(const std::filesystem::path& board, const Variables& vars) {
@@ -626,9 +614,42 @@ BoardConfig builtInBoard(const Variables& vars) {
         (prefix != vars.end() ? prefix->second : std::string("/usr")) + "/share/paper-puppet";
     const char* state = std::getenv("STATE_DIRECTORY");
     c.storage.gallery =
-        std::string(state != nullptr && *state != '\0' && *state == '/' ? state
-                                                                        : "/var/lib/paper-puppet") +
+        std::string(state != nullptr && *state == '/' ? state : "/var/lib/paper-puppet") +
         "/gallery";
+    // The technician's overrides still hold (one of them may be why no board could be read:
+    // the others are kept), taken as they are, without ${...}.
+    const auto env = [](std::string_view name) -> const char* {
+        const char* v = std::getenv(std::string(name).c_str());
+        return v != nullptr && *v != '\0' ? v : nullptr;
+    };
+    for (const PathOverride& o : kPathOverrides) {
+        const char* v = env(o.env);
+        if (v == nullptr || std::string_view(v).find("${") != std::string_view::npos) {
+            continue;
+        }
+        std::string* field = o.key == "assets"                  ? &c.assets
+                             : o.key == "storage.gallery"       ? &c.storage.gallery
+                             : o.key == "camera.device"         ? &c.camera.device
+                             : o.key == "touch.device"          ? &c.touch.device
+                             : o.key == "buttons.chip"          ? &c.buttons.chip
+                             : o.key == "display.kms.device"    ? &c.display.kmsDevice
+                             : o.key == "display.kms.connector" ? &c.display.kmsConnector
+                             : o.key == "log_file"              ? &c.logFile
+                             : o.key == "kiosk.clip_set"        ? &c.kiosk.clipSet
+                                                                : nullptr;
+        if (field != nullptr) {
+            *field = v;
+        }
+    }
+    if (const char* v = env("PUPPET_CAMERA_BACKEND")) {
+        std::vector<std::string> names;
+        for (const auto& n : splitNames(v)) {
+            names.push_back(n.get<std::string>());
+        }
+        if (!names.empty()) {
+            c.camera.backends = std::move(names);
+        }
+    }
     return c;
 }
 
@@ -636,46 +657,45 @@ BoardConfig loadBoardOrFallback(const std::filesystem::path& board,
                                 const std::filesystem::path& packagedBoards,
                                 std::string_view fallbackName, const Variables& vars,
                                 std::vector<std::string>& notes) {
-    auto file = readBoardFile(board);
-    std::string name;
-    if (file) {
-        auto c = parseBoardFile(*file, vars);
-        if (c) {
-            return std::move(*c);
-        }
-        notes.push_back(c.error().message);
-        name = boardName(file->text);
-    } else {
-        notes.push_back(file.error().message);
+    auto c = loadBoard(board, vars);
+    if (c) {
+        return std::move(*c);
     }
+    notes.push_back(c.error().message);
     std::error_code ec;
-    const auto failed = std::filesystem::weakly_canonical(file ? file->file : board, ec);
-    std::vector<std::string> candidates;
-    if (safeName(name)) {
-        candidates.push_back(name);
-    }
-    if (std::string(fallbackName) != name && safeName(std::string(fallbackName))) {
-        candidates.emplace_back(fallbackName);
-    }
-    for (const auto& n : candidates) {
-        const auto folder = packagedBoards / n;
-        if (std::filesystem::weakly_canonical(folder / "board.json", ec) == failed) {
-            continue;  // the packaged board itself is what failed
-        }
-        auto c = loadBoard(folder, vars);
-        if (c) {
+    const auto folder = packagedBoards / std::string(fallbackName);
+    const bool same = std::filesystem::weakly_canonical(folder, ec) ==
+                          std::filesystem::weakly_canonical(board, ec) ||
+                      std::filesystem::weakly_canonical(folder / "board.json", ec) ==
+                          std::filesystem::weakly_canonical(board, ec);
+    BoardConfig fallback;
+    bool packaged = false;
+    // Never the simulated board: its devices are scripts and its gallery a temporary folder.
+    if (!same && fallbackName != "sim" && !fallbackName.empty()) {
+        auto p = loadBoard(folder, vars);
+        if (p) {
+            fallback = std::move(*p);
+            packaged = true;
             notes.push_back("running on the packaged board " + folder.string() +
                             " instead; fix the board file and restart the kiosk");
-            return std::move(*c);
-        }
-        if (c.error().code != Errc::NotFound) {
-            notes.push_back(c.error().message);
+        } else if (p.error().code != Errc::NotFound) {
+            notes.push_back(p.error().message);
         }
     }
-    notes.push_back(
-        "running on the built-in defaults instead (no buttons; the first camera, touchscreen "
-        "and display found); fix the board file and restart the kiosk");
-    return builtInBoard(vars);
+    if (!packaged) {
+        fallback = builtInBoard(vars);
+        notes.push_back(
+            "running on the built-in defaults instead (no buttons; the first camera, touchscreen "
+            "and display found); fix the board file and restart the kiosk");
+    }
+    // A stand-in, not the technician's board: the gallery is not trimmed to the stand-in's
+    // bounds (it deletes its oldest characters down to them when it opens), and the display
+    // takes whatever connector is connected (the stand-in's may name another panel).
+    fallback.storage.maxEntries = std::numeric_limits<std::size_t>::max();
+    fallback.storage.maxBytes = std::numeric_limits<std::uint64_t>::max();
+    fallback.display.kmsConnector = "auto";
+    notes.push_back("the gallery keeps every character until the board file is fixed");
+    return fallback;
 }
 
 }  // namespace puppet::firmware

@@ -27,7 +27,13 @@ namespace {
 
 using namespace puppet::firmware;
 
+// The packaged board of the machine this firmware is built for: the default, and the stand-in
+// when the board file cannot be used.
+#if defined(__aarch64__) || defined(__arm__)
 constexpr const char* kDefaultBoardName = "rpi5";
+#else
+constexpr const char* kDefaultBoardName = "x86-kiosk";
+#endif
 
 std::filesystem::path packagedBoards() {
     return std::filesystem::path(PUPPET_INSTALL_PREFIX) / "share/paper-puppet/board";
@@ -159,11 +165,21 @@ int main(int argc, char** argv) {
     vars["build_assets"] = PUPPET_BUILD_ASSETS_DIR;
     vars["install_prefix"] = PUPPET_INSTALL_PREFIX;
     // A board file that cannot be used does not stop the kiosk (systemd would restart it every
-    // 2 s in front of a black screen): it runs on a packaged board or the built-in defaults, and
-    // says why in the log and on the staff screen.
+    // 2 s in front of a black screen): it runs on the packaged board of this machine or the
+    // built-in defaults, and says why in the log and on the staff screen.
     std::vector<std::string> boardNotes;
-    options.board =
-        loadBoardOrFallback(board, packagedBoards(), kDefaultBoardName, vars, boardNotes);
+    if (!scriptFile.empty()) {
+        // A simulated session is a test: its board must be the one it names.
+        auto config = loadBoard(board, vars);
+        if (!config) {
+            std::fprintf(stderr, "puppet-kiosk: %s\n", config.error().message.c_str());
+            return kExitStartFailed;
+        }
+        options.board = std::move(*config);
+    } else {
+        options.board =
+            loadBoardOrFallback(board, packagedBoards(), kDefaultBoardName, vars, boardNotes);
+    }
     installLogSink(options.board.logFile);
     for (const auto& n : boardNotes) {
         puppet::log::error("board", n);

@@ -1,10 +1,12 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <string>
 #include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -270,45 +272,72 @@ TEST_F(BoardFallback, AGoodBoardIsUsedAsItIs) {
     EXPECT_TRUE(notes.empty()) << notes.front();
 }
 
-TEST_F(BoardFallback, ABrokenCustomBoardRunsOnThePackagedBoardOfItsName) {
-    // The technician's copy of the Pi's board with a value out of range.
+TEST_F(BoardFallback, ABrokenBoardRunsOnThisMachinesPackagedBoardWithTheGalleryKept) {
+    // The technician's copy of the Pi's board, keeping 200 characters, with a value out of range.
     std::ifstream in(packaged() / "rpi5" / "board.json");
     std::ostringstream read;
     read << in.rdbuf();
     std::string text = read.str();
-    const std::string from = "\"rotation\": 0,";
-    ASSERT_NE(text.find(from), std::string::npos);
-    text.replace(text.find(from), from.size(), "\"rotation\": 45,");
+    for (const auto& [from, to] :
+         {std::pair<std::string, std::string>{"\"rotation\": 0,", "\"rotation\": 45,"},
+          {"\"max_entries\": 48,", "\"max_entries\": 200,"}}) {
+        ASSERT_NE(text.find(from), std::string::npos) << from;
+        text.replace(text.find(from), from.size(), to);
+    }
     std::vector<std::string> notes;
-    const BoardConfig c = loadBoardOrFallback(write(text), packaged(), "sim", vars(), notes);
+    const BoardConfig c = loadBoardOrFallback(write(text), packaged(), "rpi5", vars(), notes);
     EXPECT_EQ(c.name, "rpi5");
     EXPECT_EQ(c.buttons.buttons.size(), 3u);
-    ASSERT_EQ(notes.size(), 2u);
+    // A stand-in: the gallery must not be trimmed to the stand-in's 48 (it deletes the oldest
+    // characters down to its bounds when it opens), and any connected panel is used.
+    EXPECT_EQ(c.storage.maxEntries, std::numeric_limits<std::size_t>::max());
+    EXPECT_EQ(c.storage.maxBytes, std::numeric_limits<std::uint64_t>::max());
+    EXPECT_EQ(c.display.kmsConnector, "auto");
+    ASSERT_EQ(notes.size(), 3u);
     EXPECT_NE(notes[0].find("display.rotation: 45"), std::string::npos) << notes[0];
     EXPECT_NE(notes[1].find("packaged board"), std::string::npos) << notes[1];
+    EXPECT_NE(notes[2].find("keeps every character"), std::string::npos) << notes[2];
 }
 
-TEST_F(BoardFallback, UnreadableJsonFallsBackToTheDefaultBoard) {
+TEST_F(BoardFallback, TheSimulatedBoardIsNeverAStandIn) {
     std::vector<std::string> notes;
-    const BoardConfig c = loadBoardOrFallback(write(R"({"board": "rpi5", "kiosk": {},})"),
+    const BoardConfig c = loadBoardOrFallback(write(R"({"board": "sim", "kiosk": {},})"),
                                               packaged(), "sim", vars(), notes);
-    EXPECT_EQ(c.name, "sim");  // no name can be read from a file that does not parse
+    EXPECT_EQ(c.name, "built-in");  // not the scripted devices and the temporary gallery
     ASSERT_GE(notes.size(), 2u);
     EXPECT_NE(notes[0].find("board.json"), std::string::npos) << notes[0];
 }
 
-TEST_F(BoardFallback, WithNothingPackagedTheBuiltInDefaultsRun) {
+TEST_F(BoardFallback, AMisspeltStorageBoundIsAnErrorNotADefaultThatTrims) {
+    // "max_entires": 200 ignored would leave the default 48, and the gallery would delete the
+    // rest at open.
+    auto c = parseBoard(R"({"board": "x", "storage": {"max_entires": 200}})", "/b", vars());
+    ASSERT_FALSE(c);
+    EXPECT_NE(c.error().message.find("storage.max_entires: unknown key"), std::string::npos)
+        << c.error().message;
+}
+
+TEST_F(BoardFallback, WithNothingPackagedTheBuiltInDefaultsRunWithTheOverrides) {
     ScopedEnv s("STATE_DIRECTORY", "/var/lib/pp-test");
+    ScopedEnv g("PUPPET_GALLERY_DIR", "/data/gallery");
+    ScopedEnv k("PUPPET_DRM_CONNECTOR", "HDMI-A-1");
+    ScopedEnv b("PUPPET_CAMERA_BACKEND", "v4l2");
+    ScopedEnv l("PUPPET_LOG_FILE", "${LOGS_DIRECTORY}/kiosk.log");  // unexpandable: left out
     std::vector<std::string> notes;
     const BoardConfig c =
         loadBoardOrFallback(dir_ / "missing", dir_ / "no-boards", "rpi5", vars(), notes);
     EXPECT_EQ(c.name, "built-in");
     EXPECT_TRUE(c.buttons.buttons.empty());
-    EXPECT_EQ(c.storage.gallery, "/var/lib/pp-test/gallery");
+    EXPECT_EQ(c.storage.gallery, "/data/gallery");
+    EXPECT_EQ(c.camera.backends, std::vector<std::string>{"v4l2"});
+    EXPECT_EQ(c.display.kmsConnector, "auto");  // a stand-in takes any connected panel
+    EXPECT_TRUE(c.logFile.empty());
     EXPECT_EQ(c.assets, "/usr/share/paper-puppet");
-    ASSERT_EQ(notes.size(), 2u);
+    ASSERT_EQ(notes.size(), 3u);
     EXPECT_NE(notes[0].find("no board config at"), std::string::npos) << notes[0];
     EXPECT_NE(notes[1].find("built-in defaults"), std::string::npos) << notes[1];
+    const ScopedEnv unset("PUPPET_GALLERY_DIR", nullptr);
+    EXPECT_EQ(builtInBoard(vars()).storage.gallery, "/var/lib/pp-test/gallery");
 }
 
 TEST_F(BoardFallback, ABrokenPackagedBoardIsNotTriedTwice) {
@@ -319,7 +348,7 @@ TEST_F(BoardFallback, ABrokenPackagedBoardIsNotTriedTwice) {
     const BoardConfig c =
         loadBoardOrFallback(dir_ / "boards" / "rpi5", dir_ / "boards", "rpi5", vars(), notes);
     EXPECT_EQ(c.name, "built-in");
-    ASSERT_EQ(notes.size(), 2u) << notes[0];
+    ASSERT_EQ(notes.size(), 3u) << notes[0];
     EXPECT_NE(notes[0].find("kiosk"), std::string::npos) << notes[0];
 }
 

@@ -1022,17 +1022,13 @@ TEST(KioskSession, BadScriptsAndBoardsAreRefusedWithTheReason) {
     const Session s = runSession("10 quit\n5 quit\n", out);
     EXPECT_EQ(s.exitCode, 2);
     EXPECT_NE(s.log.find("line 2"), std::string::npos) << s.log;
-    // A board that cannot be used does not stop the kiosk (under systemd: a black screen and a
-    // restart every 2 s): it runs on the built-in defaults here (nothing is installed under
-    // the prefix) and says why.
+    // A simulated session is a test: its board must be the one it names (a kiosk without a
+    // script runs on a stand-in instead: BoardFallback in BoardConfigTest).
     SessionOptions o;
     o.board = out / "no-board";
-    o.env["STATE_DIRECTORY"] = (out / "state").string();
     const Session b = runSession("10 quit\n", out / "b", o);
-    EXPECT_EQ(b.exitCode, 0) << b.log;
+    EXPECT_EQ(b.exitCode, 1);
     EXPECT_NE(b.log.find("no board config"), std::string::npos) << b.log;
-    EXPECT_NE(b.log.find("built-in defaults"), std::string::npos) << b.log;
-    EXPECT_NE(b.log.find("board built-in"), std::string::npos) << b.log;
 }
 
 }  // namespace
