@@ -95,19 +95,20 @@ TEST_F(FakeCameraTest, FaultsOnDemand) {
     ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
     cam.blankNextFrame();
     ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
+    ASSERT_EQ(frames_.size(), 1u);
+    EXPECT_LT(cv::norm(frames_[0], cv::NORM_INF), 8.0);  // the blank frame (JPEG noise aside)
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 10s));        // reports are 10 s apart at most
     cam.truncateNextFrame();
     ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
     ASSERT_EQ(kinds(),
               (std::vector<DeviceEventKind>{DeviceEventKind::Dropped, DeviceEventKind::Dropped}));
     EXPECT_NE(events_[0].message.find("damaged headers"), std::string::npos) << events_[0].message;
     EXPECT_NE(events_[1].message.find("truncated"), std::string::npos);
-    ASSERT_EQ(frames_.size(), 1u);
-    EXPECT_LT(cv::norm(frames_[0], cv::NORM_INF), 8.0);  // the blank frame (JPEG noise aside)
     EXPECT_EQ(cam.stats().dropped, 2u);
-    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));  // a good frame ends that run
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 10s));  // good frames
 
-    // A camera sending only damaged frames: the run is reported as it starts and then once per
-    // 10 s with its count, not 10 lines a second.
+    // A camera sending only damaged frames: reported at once, then once per 10 s with the
+    // count, not 10 lines a second.
     const auto dropped = [&] {
         return std::count_if(events_.begin(), events_.end(), [](const DeviceEvent& e) {
             return e.kind == DeviceEventKind::Dropped;
@@ -124,8 +125,15 @@ TEST_F(FakeCameraTest, FaultsOnDemand) {
               std::string::npos)
         << events_.back().message;
     frames_.clear();
-    ASSERT_TRUE(runFakeTime(loop_, clock_, 100ms));
-    EXPECT_EQ(frames_.size(), 1u);
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 10s));
+    EXPECT_GT(frames_.size(), 90u);
+    // Every other frame damaged: still once per 10 s, though each good frame ends a run.
+    const auto alternating = dropped();
+    for (int i = 0; i < 50; ++i) {  // 10 s
+        cam.corruptNextFrame();
+        ASSERT_TRUE(runFakeTime(loop_, clock_, 200ms));
+    }
+    EXPECT_EQ(dropped(), alternating + 1);
     events_.clear();
 
     cam.stall();

@@ -271,12 +271,14 @@ TEST_F(V4l2Camera_Fake, StillWithoutPreviewStopsStreamingAfterwards) {
 
 TEST_F(V4l2Camera_Fake, BadFramesAreDroppedAndReportedNotFatal) {
     config_.stillSkipFrames = 0;
+    config_.frameTimeout = 60s;  // time passes below without frames
     auto& cam = open();
     ASSERT_TRUE(cam.startPreview());
     device_->flagErrorOnNextFrame();
     ASSERT_TRUE(frame());
-    ASSERT_TRUE(frame());          // a good one
-    device_->truncateNextFrame();  // a short YUYV buffer
+    ASSERT_TRUE(frame());                          // a good one
+    ASSERT_TRUE(runFakeTime(loop_, clock_, 10s));  // reports are 10 s apart at most
+    device_->truncateNextFrame();                  // a short YUYV buffer
     ASSERT_TRUE(frame());
     ASSERT_TRUE(frame());  // a good one
     EXPECT_EQ(cam.stats().dropped, 2u);

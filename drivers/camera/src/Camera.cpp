@@ -29,27 +29,29 @@ void Camera::report(DeviceEventKind kind, std::string message, Instant time) con
 
 void Camera::reportDropped(std::string message, Instant time) {
     ++droppedRun_;
-    if (droppedRun_ > 1 && time - lastDropReport_ < kDroppedReportInterval) {
-        ++droppedUnreported_;
+    if (reportedDrop_ && time - lastDropReport_ < kDroppedReportInterval) {
+        ++droppedUnreported_;  // told with the next report
         return;
     }
     if (droppedUnreported_ > 0) {
-        message = std::to_string(droppedUnreported_ + 1) + " camera frames skipped since the " +
-                  "last report (" + std::to_string(droppedRun_) +
+        message = std::to_string(droppedUnreported_ + 1) +
+                  " camera frames skipped since the last report (" + std::to_string(droppedRun_) +
                   " in a row); the latest: " + message;
     }
     droppedUnreported_ = 0;
+    reportedDrop_ = true;
     lastDropReport_ = time;
     report(DeviceEventKind::Dropped, std::move(message), time);
 }
 
 void Camera::decodedFrame() {
     if (droppedRun_ > 1) {
-        log::info("camera",
-                  "frames decode again after " + std::to_string(droppedRun_) + " damaged ones");
+        log::debug("camera",
+                   "frames decode again after " + std::to_string(droppedRun_) + " damaged ones");
     }
+    // Only the run ends: the count since the last report goes on, so a camera damaging every
+    // other frame is reported once per interval too.
     droppedRun_ = 0;
-    droppedUnreported_ = 0;
 }
 
 WaitingCamera::WaitingCamera(EventLoop& loop, Opener open, std::string why, Duration interval)
@@ -109,7 +111,7 @@ void WaitingCamera::look() {
     }
     inner_ = std::move(found);
     inner_->setFrameHandler([this](const Frame& f) { emitFrame(f); });
-    inner_->setStatusHandler([this](const DeviceEvent& e) { report(e.kind, e.message, e.time); });
+    inner_->setStatusHandler([this](const DeviceEvent& e) { forward(e); });  // logged inside
     report(DeviceEventKind::Reconnected, "a camera was found: " + inner_->description(),
            loop_.now());
     if (wantPreview_) {

@@ -576,12 +576,13 @@ void LibcameraCamera::Impl::onFrameTimeout() {
     const std::string waited =
         std::to_string(static_cast<long long>(toMilliseconds(config.frameTimeout)));
     if (timeoutsInRow >= config.timeoutsBeforeReopen) {
-        owner.report(DeviceEventKind::Timeout,
-                     "no usable frame from camera " + id + " for " + waited + " ms, " +
-                         std::to_string(timeoutsInRow) + " times in a row; setting it up again",
-                     loop.now());
+        // Gone as far as the kiosk is concerned (the camera-gone picture), until set up again.
+        const std::string why = "no usable frame from camera " + id + " for " + waited + " ms, " +
+                                std::to_string(timeoutsInRow) +
+                                " times in a row; setting it up again";
         timeoutsInRow = 0;
         teardown();
+        owner.report(DeviceEventKind::Disconnected, why, loop.now());
         reopen();
         return;
     }
@@ -591,7 +592,10 @@ void LibcameraCamera::Impl::onFrameTimeout() {
         loop.now());
     stop();
     if (auto st = start(); !st) {
-        owner.report(DeviceEventKind::Error, st.error().message, loop.now());
+        teardown();
+        owner.report(DeviceEventKind::Disconnected, st.error().message + "; setting it up again",
+                     loop.now());
+        reopenTimer.start(config.reconnectInterval);
     }
 }
 
@@ -606,12 +610,15 @@ void LibcameraCamera::Impl::reopen() {
         reopenTimer.start(config.reconnectInterval);
         return;
     }
-    owner.report(DeviceEventKind::Reconnected, "camera " + id + " is set up again", loop.now());
     if (wantPreview || pendingStill) {
         if (auto st = start(); !st) {
-            owner.report(DeviceEventKind::Error, st.error().message, loop.now());
+            log::debug(kComponent, "camera set up but not started: " + st.error().message);
+            teardown();
+            reopenTimer.start(config.reconnectInterval);
+            return;
         }
     }
+    owner.report(DeviceEventKind::Reconnected, "camera " + id + " is set up again", loop.now());
 }
 
 void LibcameraCamera::Impl::onStillTimeout() {
@@ -656,6 +663,7 @@ bool LibcameraCamera::previewWanted() const {
 
 Status LibcameraCamera::startPreview() {
     impl_->wantPreview = true;
+    impl_->timeoutsInRow = 0;  // a stall hours ago does not count toward this one
     return impl_->start();
 }
 

@@ -230,6 +230,12 @@ V4l2Camera::V4l2Camera(EventLoop& loop, const V4l2CameraConfig& config, V4l2Sys&
         throw std::runtime_error("V4L2 buffer count " + std::to_string(config_.bufferCount) +
                                  " is not within 2..32");
     }
+    // At least three frames' time: a slow preview rate is not a stalled camera.
+    if (config_.previewFps > 0) {
+        const auto threeFrames = std::chrono::duration_cast<Duration>(
+            std::chrono::duration<double>(3.0 / std::clamp(config_.previewFps, 1.0, 60.0)));
+        config_.frameTimeout = std::max(config_.frameTimeout, threeFrames);
+    }
     if (auto s = openDevice(); !s) {
         throw std::runtime_error(s.error().message);
     }

@@ -115,18 +115,25 @@ protected:
         }
     }
     void report(DeviceEventKind kind, std::string message, Instant time) const;
-    // A damaged frame. A run of them is reported (Dropped, logged) as it starts, then at most
-    // once per kDroppedReportInterval with the count: a camera sending only bad frames would
-    // otherwise log 30 lines a second and push the line that explains it off the staff screen.
+    // A damaged frame, reported (Dropped, logged) at most once per kDroppedReportInterval with
+    // the count since the last report: a camera sending bad frames would otherwise log 30 lines
+    // a second and push the line that explains it off the staff screen.
     void reportDropped(std::string message, Instant time);
     // A frame that decoded: ends a run of damaged ones.
     void decodedFrame();
+    // Passes an event on without logging it (a wrapper of a camera that logged it already).
+    void forward(const DeviceEvent& e) const {
+        if (status_) {
+            status_(e);
+        }
+    }
 
 private:
     FrameHandler frames_;
     DeviceEventHandler status_;
     std::uint64_t droppedRun_ = 0;         // damaged frames since the last good one
-    std::uint64_t droppedUnreported_ = 0;  // of them, not reported yet
+    std::uint64_t droppedUnreported_ = 0;  // damaged frames not reported yet
+    bool reportedDrop_ = false;
     Instant lastDropReport_{};
 };
 
