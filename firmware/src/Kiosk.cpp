@@ -180,7 +180,7 @@ Kiosk::Impl::Impl(KioskOptions o) : opt(std::move(o)) {
     // The session's clock starts now: the scripted devices count from here.
     t0 = now();
     openOtherDevices(*loop, dev, opt.board, opt.script ? &*opt.script : nullptr);
-    notes = opt.notes;
+    notes.insert(notes.begin(), opt.notes.begin(), opt.notes.end());  // warmUp() may have noted
     for (const auto& p : dev.problems) {
         notes.push_back(p);
     }
@@ -433,8 +433,14 @@ void Kiosk::Impl::start() {
         notes.push_back(e.what());
     }
     dev.buttons->setHandler([this](const drivers::ButtonEvent& e) { onButton(e); });
-    // The drivers log their own status; the kiosk has nothing to add for buttons or touch.
-    dev.buttons->setStatusHandler([](const drivers::DeviceEvent&) {});
+    // The drivers log their own status. Buttons that went away send no release: whatever they
+    // held is let go (else a held "next" would keep "turn" from acting until pressed again).
+    dev.buttons->setStatusHandler([this](const drivers::DeviceEvent& e) {
+        if (e.kind == drivers::DeviceEventKind::Disconnected) {
+            nextHeld = turnHeld = playHeld = false;
+            nextInCombo = turnInCombo = comboArmed = false;
+        }
+    });
     dev.touch->setGestureHandler([this](const drivers::Gesture& g) { onGesture(g); });
     dev.touch->setContactHandler(
         [this](std::span<const drivers::TouchContact> c) { onContacts(c); });

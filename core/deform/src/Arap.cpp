@@ -136,7 +136,7 @@ Status checkPiecesHeld(std::span<const std::array<std::uint32_t, 3>> triangles,
             parent[findRoot(parent, edges[i].tri)] = findRoot(parent, edges[i - 1].tri);
         }
     }
-    // Each piece's vertices, as (piece, vertex) pairs without repeats.
+    // Each piece's vertices, as (piece, vertex) pairs without repeats, by piece.
     std::vector<std::uint64_t> members;
     members.reserve(nF * 3);
     for (std::uint32_t t = 0; t < nF; ++t) {
@@ -147,27 +147,70 @@ Status checkPiecesHeld(std::span<const std::array<std::uint32_t, 3>> triangles,
     }
     std::sort(members.begin(), members.end());
     members.erase(std::unique(members.begin(), members.end()), members.end());
-    // Hold pieces until nothing changes: a held piece holds every vertex it has.
+    const auto pieceOf = [&](std::size_t m) {
+        return static_cast<std::size_t>(members[m] >> 32);
+    };
+    const auto vertexOf = [&](std::size_t m) {
+        return static_cast<std::size_t>(members[m] & 0xffffffffu);
+    };
+    // Where each piece's run of members starts (pieces are triangle ids: most have none), and
+    // the pieces of each vertex.
+    std::vector<std::size_t> pieceStart(nF + 1, 0);
+    for (std::size_t m = 0; m < members.size(); ++m) {
+        ++pieceStart[pieceOf(m) + 1];
+    }
+    for (std::size_t k = 0; k < nF; ++k) {
+        pieceStart[k + 1] += pieceStart[k];
+    }
+    const std::size_t nV = isHandle.size();
+    std::vector<std::size_t> vertexStart(nV + 1, 0);
+    for (std::size_t m = 0; m < members.size(); ++m) {
+        ++vertexStart[vertexOf(m) + 1];
+    }
+    for (std::size_t v = 0; v < nV; ++v) {
+        vertexStart[v + 1] += vertexStart[v];
+    }
+    std::vector<std::uint32_t> vertexPieces(members.size());
+    {
+        std::vector<std::size_t> fill(vertexStart.begin(), vertexStart.end() - 1);
+        for (std::size_t m = 0; m < members.size(); ++m) {
+            vertexPieces[fill[vertexOf(m)]++] = static_cast<std::uint32_t>(pieceOf(m));
+        }
+    }
+    // Hold pieces from a worklist: a piece with two held vertices is held, and holds all of its
+    // vertices, which may hold the pieces they touch. Each member is looked at a bounded number
+    // of times: O(pieces + members).
     std::vector<std::uint8_t> held(isHandle.begin(), isHandle.end());
+    std::vector<std::uint32_t> heldCount(nF, 0);
+    for (std::size_t m = 0; m < members.size(); ++m) {
+        heldCount[pieceOf(m)] += held[vertexOf(m)] != 0 ? 1u : 0u;
+    }
     std::vector<std::uint8_t> pieceHeld(nF, 0);
-    bool changed = true;
-    while (changed) {
-        changed = false;
-        for (std::size_t i = 0; i < members.size();) {
-            const std::uint64_t piece = members[i] >> 32;
-            std::size_t j = i;
-            int count = 0;
-            for (; j < members.size() && (members[j] >> 32) == piece; ++j) {
-                count += held[members[j] & 0xffffffffu] != 0 ? 1 : 0;
+    std::vector<std::uint32_t> work;
+    for (std::size_t k = 0; k < nF; ++k) {
+        if (heldCount[k] >= 2) {
+            work.push_back(static_cast<std::uint32_t>(k));
+        }
+    }
+    while (!work.empty()) {
+        const std::uint32_t k = work.back();
+        work.pop_back();
+        if (pieceHeld[k]) {
+            continue;
+        }
+        pieceHeld[k] = 1;
+        for (std::size_t m = pieceStart[k]; m < pieceStart[k + 1]; ++m) {
+            const std::size_t v = vertexOf(m);
+            if (held[v]) {
+                continue;
             }
-            if (!pieceHeld[piece] && count >= 2) {
-                pieceHeld[piece] = 1;
-                for (std::size_t k = i; k < j; ++k) {
-                    held[members[k] & 0xffffffffu] = 1;
+            held[v] = 1;
+            for (std::size_t q = vertexStart[v]; q < vertexStart[v + 1]; ++q) {
+                const std::uint32_t other = vertexPieces[q];
+                if (++heldCount[other] >= 2 && !pieceHeld[other]) {
+                    work.push_back(other);
                 }
-                changed = true;
             }
-            i = j;
         }
     }
     for (std::size_t i = 0; i < members.size();) {
