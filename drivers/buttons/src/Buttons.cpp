@@ -349,18 +349,8 @@ void WaitingButtons::lose() {
 }
 
 void WaitingButtons::look() {
-    std::string why;
-    std::unique_ptr<Buttons> found;
-    try {
-        found = open_(why);
-    } catch (const std::exception& e) {
-        why = e.what();
-    }
+    std::unique_ptr<Buttons> found = lookFor<Buttons>(open_, why_, "buttons");
     if (!found) {
-        if (!why.empty() && why != why_) {
-            log::debug("buttons", "still no buttons: " + why);
-            why_ = std::move(why);
-        }
         timer_.start(interval_);
         return;
     }

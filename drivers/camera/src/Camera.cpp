@@ -94,18 +94,8 @@ Status WaitingCamera::captureStill(StillHandler done) {
 }
 
 void WaitingCamera::look() {
-    std::string why;
-    std::unique_ptr<Camera> found;
-    try {
-        found = open_(why);
-    } catch (const std::exception& e) {
-        why = e.what();
-    }
+    std::unique_ptr<Camera> found = lookFor<Camera>(open_, why_, "camera");
     if (!found) {
-        if (!why.empty() && why != why_) {
-            log::debug("camera", "still no camera: " + why);
-            why_ = std::move(why);
-        }
         timer_.start(interval_);
         return;
     }

@@ -34,6 +34,10 @@ void logBackendChosen(std::string_view kind, std::string_view backend, std::size
                         (failures ? " (after " + std::to_string(failures) + " failed)" : ""));
 }
 
+void logStillMissing(std::string_view kind, std::string_view why) {
+    log::debug(kind, "still not there: " + std::string(why));
+}
+
 }  // namespace detail
 
 }  // namespace puppet::drivers

@@ -206,15 +206,8 @@ std::string_view WaitingTouchscreen::backendName() const {
 }
 
 void WaitingTouchscreen::look() {
-    std::string why;
-    std::unique_ptr<Touchscreen> found;
-    try {
-        found = open_(why);
-    } catch (const std::exception& e) {
-        why = e.what();
-    }
+    std::unique_ptr<Touchscreen> found = lookFor<Touchscreen>(open_, why_, kComponent);
     if (!found) {
-        log::debug(kComponent, "still no touchscreen: " + why);
         timer_.start(interval_);
         return;
     }

@@ -58,7 +58,27 @@ struct Opened {
 namespace detail {
 void logBackendFailure(std::string_view kind, std::string_view backend, std::string_view why);
 void logBackendChosen(std::string_view kind, std::string_view backend, std::size_t failures);
+void logStillMissing(std::string_view kind, std::string_view why);
 }  // namespace detail
+
+// One look of a device that waits for its hardware (WaitingCamera, WaitingButtons,
+// WaitingTouchscreen): what `open(why)` returns, or nullptr when it returns none or throws. A
+// new reason is kept in `lastWhy` and logged at debug (every second's look must not log).
+template <class Device, class Open>
+std::unique_ptr<Device> lookFor(Open& open, std::string& lastWhy, std::string_view kind) {
+    std::string why;
+    std::unique_ptr<Device> found;
+    try {
+        found = open(why);
+    } catch (const std::exception& e) {
+        why = e.what();
+    }
+    if (!found && !why.empty() && why != lastWhy) {
+        detail::logStillMissing(kind, why);
+        lastWhy = std::move(why);
+    }
+    return found;
+}
 
 // Tries `forced` first (unless empty or "auto"), then every likely backend in order, then the
 // backend named "null" (which must be in the list and must not throw). `kind` names the device

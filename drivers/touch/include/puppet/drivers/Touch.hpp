@@ -94,6 +94,7 @@ private:
     Duration interval_;
     Timer timer_;
     std::unique_ptr<Touchscreen> inner_;
+    std::string why_;  // the last reason none was found
 };
 
 // The configured backend, then evdev (if built), then null; every failure is logged and kept.
