@@ -551,58 +551,31 @@ Result<BoardConfig> parseBoard(std::string_view text, const std::filesystem::pat
     return c;
 }
 
-namespace {
-
-struct BoardFile {
-    std::filesystem::path file;
-    std::filesystem::path folder;
-    std::string text;
-};
-
-Result<BoardFile> readBoardFile(const std::filesystem::path& board) {
-    BoardFile b;
-    b.file = board;
+Result<BoardConfig> loadBoard(const std::filesystem::path& board, const Variables& vars) {
+    std::filesystem::path file = board;
     std::error_code ec;
     if (std::filesystem::is_directory(board, ec)) {
-        b.file = board / "board.json";
+        file = board / "board.json";
     }
-    std::ifstream in(b.file, std::ios::binary);
+    std::ifstream in(file, std::ios::binary);
     if (!in) {
-        return fail(Errc::NotFound, "no board config at " + b.file.string());
+        return fail(Errc::NotFound, "no board config at " + file.string());
     }
     std::ostringstream text;
     text << in.rdbuf();
-    if (!in.good() && !in.eof()) {
-        return fail(Errc::IoError, "cannot read " + b.file.string());
+    if (text.str().size() > (1u << 20)) {
+        return fail(Errc::TooLarge, file.string() + " is larger than 1 MiB");
     }
-    b.text = std::move(text).str();
-    if (b.text.size() > (1u << 20)) {
-        return fail(Errc::TooLarge, b.file.string() + " is larger than 1 MiB");
-    }
-    b.folder =
-        std::filesystem::absolute(b.file.parent_path().empty() ? "." : b.file.parent_path(), ec)
-            .lexically_normal();
-    return b;
-}
-
-Result<BoardConfig> parseBoardFile(const BoardFile& b, const Variables& vars) {
     Variables v = vars;
-    v.emplace("board", b.folder.string());
-    auto c = parseBoard(b.text, b.folder, v);
+    const std::filesystem::path folder =
+        std::filesystem::absolute(file.parent_path().empty() ? "." : file.parent_path(), ec)
+            .lexically_normal();
+    v.emplace("board", folder.string());
+    auto c = parseBoard(text.str(), folder, v);
     if (!c) {
-        return fail(c.error().code, b.file.string() + ": " + c.error().message);
+        return fail(c.error().code, file.string() + ": " + c.error().message);
     }
     return c;
-}
-
-}  // namespace
-
-Result<BoardConfig> loadBoard(const std::filesystem::path& board, const Variables& vars) {
-    auto b = readBoardFile(board);
-    if (!b) {
-        return tl::unexpected(b.error());
-    }
-    return parseBoardFile(*b, vars);
 }
 
 BoardConfig builtInBoard(const Variables& vars) {
