@@ -104,6 +104,11 @@ struct LibcameraCamera::Impl : std::enable_shared_from_this<LibcameraCamera::Imp
     void drainCompleted();
     void process(libcamera::Request* r);
     void onStillTimeout();
+    // A usable frame or still: the stream is alive (the watchdog starts over).
+    void streamAlive() {
+        frameTimer.start(config.frameTimeout);
+        timeoutsInRow = 0;
+    }
     void onFrameTimeout();
     void reopen();  // set up again after a teardown, retried until it works
     void retryRefused();
@@ -473,8 +478,7 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
         auto s = decodeFrame(stillFormat, bytesOf(b), stillSize.width, stillSize.height,
                              stillStride, f.bgr);
         if (s) {
-            frameTimer.start(config.frameTimeout);
-            timeoutsInRow = 0;
+            streamAlive();
             finishStill(std::move(f));
         } else {
             finishStill(tl::unexpected(s.error()));
@@ -487,8 +491,7 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
                                  previewStride, bgr);
             s) {
             owner.decodedFrame();
-            frameTimer.start(config.frameTimeout);
-            timeoutsInRow = 0;
+            streamAlive();
             owner.emitFrame(
                 Frame{bgr,
                       plausibleTimestamp(
@@ -498,8 +501,7 @@ void LibcameraCamera::Impl::process(libcamera::Request* r) {
             owner.reportDropped("camera frame skipped: " + s.error().message, now);
         }
     } else if (b && filled(b)) {  // not shown (only a still is wanted), but the stream lives
-        frameTimer.start(config.frameTimeout);
-        timeoutsInRow = 0;
+        streamAlive();
     }
     if (!running) {
         return;  // the handler stopped the preview
