@@ -335,6 +335,20 @@ std::vector<drivers::ButtonLine> buttonLines(const BoardConfig& board) {
     return out;
 }
 
+drivers::CameraConfig cameraConfig(const BoardConfig& board) {
+    drivers::CameraConfig cc;
+    cc.backend = board.camera.backends.empty() ? "auto" : board.camera.backends.front();
+    cc.v4l2.device = board.camera.device;
+    cc.v4l2.preview = {board.camera.previewWidth, board.camera.previewHeight};
+    cc.v4l2.previewFps = board.camera.previewFps;
+    cc.v4l2.maxStill = {board.camera.stillWidth, board.camera.stillHeight};
+    cc.libcamera.cameraId = cc.backend == "libcamera" ? board.camera.device : std::string();
+    cc.libcamera.preview = {board.camera.previewWidth, board.camera.previewHeight};
+    cc.libcamera.still = {board.camera.stillWidth, board.camera.stillHeight};
+    cc.fake.source = board.camera.device;
+    return cc;
+}
+
 namespace {
 
 bool wants(const std::vector<std::string>& list, std::string_view name) {
@@ -484,16 +498,7 @@ void openOtherDevices(drivers::EventLoop& loop, Devices& d, const BoardConfig& b
         d.camera = std::move(cam);
         d.cameraBackend = "script";
     } else {
-        drivers::CameraConfig cc;
-        cc.backend = board.camera.backends.empty() ? "auto" : board.camera.backends.front();
-        cc.v4l2.device = board.camera.device;
-        cc.v4l2.preview = {board.camera.previewWidth, board.camera.previewHeight};
-        cc.v4l2.previewFps = board.camera.previewFps;
-        cc.v4l2.maxStill = {board.camera.stillWidth, board.camera.stillHeight};
-        cc.libcamera.cameraId = cc.backend == "libcamera" ? board.camera.device : std::string();
-        cc.libcamera.preview = {board.camera.previewWidth, board.camera.previewHeight};
-        cc.fake.source = board.camera.device;
-        auto opened = drivers::openCamera(loop, cc);
+        auto opened = drivers::openCamera(loop, cameraConfig(board));
         d.camera = std::move(opened.device);
         d.cameraBackend = opened.backend;
         for (auto& f : opened.failures) {

@@ -237,6 +237,42 @@ TEST(CameraFactory, ForcedFakeCamera) {
     EXPECT_TRUE(opened.device->connected());
 }
 
+// The streams a scaling camera (libcamera) is asked for: the sensor's whole picture in both.
+TEST(CameraSizes, TheStillIsTheSensorsPictureWithinTheBoardsBound) {
+    const auto same = [](Size a, Size b) {
+        return a.width == b.width && a.height == b.height;
+    };
+    const Size module3{4608, 2592}, hq{4056, 3040}, module2{3280, 2464};
+    // The rpi5 board's bound is Camera Module 3's own size: the whole sensor.
+    EXPECT_TRUE(same(stillSizeWithin(module3, {4608, 2592}), module3));
+    // A smaller sensor inside the bound is not scaled up.
+    EXPECT_TRUE(same(stillSizeWithin(module2, {4608, 2592}), module2));
+    // A 4:3 sensor under a 16:9 bound keeps its aspect ratio: as tall as the bound allows.
+    const Size s = stillSizeWithin(hq, {4608, 2592});
+    EXPECT_EQ(s.height, 2592);
+    EXPECT_EQ(s.width, 3458);  // 4056 * 2592 / 3040 = 3458.2, even
+    // The default 4:3 bound on a 16:9 sensor: as wide as the bound, not 3024 tall (scaled up).
+    EXPECT_TRUE(same(stillSizeWithin(module3, {4032, 3024}), Size{4032, 2268}));
+    EXPECT_TRUE(same(stillSizeWithin(module3, {0, 0}), module3)) << "0x0: no bound";
+    EXPECT_TRUE(same(stillSizeWithin({4057, 3041}, {0, 0}), Size{4056, 3040})) << "even sides";
+    EXPECT_TRUE(same(stillSizeWithin({0, 0}, {4608, 2592}), Size{})) << "no sensor size";
+}
+
+TEST(CameraSizes, ThePreviewIsTheSmallestOfTheSensorsAspectAtLeastTheWantedSize) {
+    const auto same = [](Size a, Size b) {
+        return a.width == b.width && a.height == b.height;
+    };
+    // 640x480 wanted from a 16:9 sensor: 480 tall, and wide enough for the whole picture.
+    EXPECT_TRUE(same(previewSizeAtLeast({4608, 2592}, {640, 480}), Size{854, 480}));
+    // From a 4:3 sensor (Camera Module 1) exactly what was wanted; from the HQ camera's (a
+    // little wider than 4:3) a little wider.
+    EXPECT_TRUE(same(previewSizeAtLeast({2592, 1944}, {640, 480}), Size{640, 480}));
+    EXPECT_TRUE(same(previewSizeAtLeast({4056, 3040}, {640, 480}), Size{642, 480}));
+    // Never larger than the sensor.
+    EXPECT_TRUE(same(previewSizeAtLeast({320, 240}, {640, 480}), Size{320, 240}));
+    EXPECT_TRUE(same(previewSizeAtLeast({}, {640, 480}), Size{}));
+}
+
 #if PUPPET_HAVE_LIBCAMERA
 TEST(LibcameraCamera, NoCameraIsAnErrorNotACrash) {
     if (!LibcameraCamera::listCameras().empty()) {

@@ -1,4 +1,5 @@
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <exception>
 #include <string>
@@ -16,6 +17,48 @@
 #endif
 
 namespace puppet::drivers {
+
+namespace {
+
+int evenFloor(double v) {
+    return std::max(2, static_cast<int>(std::floor(v / 2)) * 2);
+}
+
+int evenCeil(double v) {
+    return std::max(2, static_cast<int>(std::ceil(v / 2 - 1e-9)) * 2);
+}
+
+bool empty(Size s) {
+    return s.width <= 0 || s.height <= 0;
+}
+
+}  // namespace
+
+Size stillSizeWithin(Size sensor, Size bound) {
+    if (empty(sensor)) {
+        return {};
+    }
+    if (empty(bound) || (sensor.width <= bound.width && sensor.height <= bound.height)) {
+        return {sensor.width & ~1, sensor.height & ~1};
+    }
+    const double k = std::min(static_cast<double>(bound.width) / sensor.width,
+                              static_cast<double>(bound.height) / sensor.height);
+    return {std::min(evenFloor(sensor.width * k), bound.width & ~1),
+            std::min(evenFloor(sensor.height * k), bound.height & ~1)};
+}
+
+Size previewSizeAtLeast(Size sensor, Size wanted) {
+    if (empty(sensor)) {
+        return {};
+    }
+    if (empty(wanted)) {
+        return stillSizeWithin(sensor, {});
+    }
+    const double k = std::min(1.0, std::max(static_cast<double>(wanted.width) / sensor.width,
+                                            static_cast<double>(wanted.height) / sensor.height));
+    return {std::min(evenCeil(sensor.width * k), sensor.width & ~1),
+            std::min(evenCeil(sensor.height * k), sensor.height & ~1)};
+}
 
 void Camera::report(DeviceEventKind kind, std::string message, Instant time) const {
     log::write(kind == DeviceEventKind::Reconnected || kind == DeviceEventKind::Connected

@@ -13,6 +13,7 @@
 #include <libcamera/formats.h>
 #include <libcamera/framebuffer.h>
 #include <libcamera/framebuffer_allocator.h>
+#include <libcamera/property_ids.h>
 #include <libcamera/request.h>
 #include <libcamera/stream.h>
 
@@ -184,16 +185,23 @@ void LibcameraCamera::Impl::setup() {
         teardown();
         throw std::runtime_error("camera " + id + " cannot stream a preview and stills together");
     }
+    // Both streams show the sensor's whole picture when its size is known (LibcameraConfig).
+    Size previewWanted = config.preview, stillWanted = config.still;
+    if (const auto pixels = camera->properties().get(libcamera::properties::PixelArraySize)) {
+        const Size sensor{static_cast<int>(pixels->width), static_cast<int>(pixels->height)};
+        previewWanted = previewSizeAtLeast(sensor, config.preview);
+        stillWanted = stillSizeWithin(sensor, config.still);
+    }
     auto& vf = cameraConfig->at(0);
     vf.pixelFormat = libcamera::formats::RGB888;
-    vf.size = libcamera::Size(static_cast<unsigned>(config.preview.width),
-                              static_cast<unsigned>(config.preview.height));
+    vf.size = libcamera::Size(static_cast<unsigned>(previewWanted.width),
+                              static_cast<unsigned>(previewWanted.height));
     vf.bufferCount = 4;
     auto& st = cameraConfig->at(1);
     st.pixelFormat = libcamera::formats::RGB888;
-    if (config.still.width > 0 && config.still.height > 0) {
-        st.size = libcamera::Size(static_cast<unsigned>(config.still.width),
-                                  static_cast<unsigned>(config.still.height));
+    if (stillWanted.width > 0 && stillWanted.height > 0) {
+        st.size = libcamera::Size(static_cast<unsigned>(stillWanted.width),
+                                  static_cast<unsigned>(stillWanted.height));
     }
     st.bufferCount = 1;
     if (cameraConfig->validate() == libcamera::CameraConfiguration::Invalid) {

@@ -57,8 +57,20 @@ struct V4l2CameraConfig {
     Duration reconnectInterval = std::chrono::seconds(1);
 };
 
+// Stream sizes for a camera whose image signal processor scales the sensor's whole picture to
+// any size (libcamera), so that the preview and the still see the same field of view, never
+// cropped to another aspect ratio and never scaled up. Even sides; 0x0 in, 0x0 out.
+// The still: the sensor's size when it fits within `bound` (0x0: no bound), else the largest size
+// of the sensor's aspect ratio within it.
+Size stillSizeWithin(Size sensor, Size bound);
+// The preview: the smallest size of the sensor's aspect ratio at least `wanted` (and no larger
+// than the sensor).
+Size previewSizeAtLeast(Size sensor, Size wanted);
+
 struct LibcameraConfig {
     std::string cameraId;  // empty: the first camera
+    // With the sensor's size known (its PixelArraySize), the streams are previewSizeAtLeast() and
+    // stillSizeWithin() of these; else these are asked for as they are.
     Size preview{640, 480};
     Size still{0, 0};  // 0x0: the sensor's full resolution
     Duration stillTimeout = std::chrono::seconds(5);
