@@ -1,5 +1,5 @@
 puppet_test(annotation_tests LABEL unit
-  SOURCES DocumentTest.cpp ImportAdTest.cpp EditTest.cpp SkeletonTest.cpp
+  SOURCES CuesTest.cpp DocumentTest.cpp ImportAdTest.cpp EditTest.cpp SkeletonTest.cpp
   DEPS puppet::annotation puppet::image nlohmann_json::nlohmann_json)
 puppet_test(understanding_tests LABEL unit
   SOURCES UnderstandTest.cpp

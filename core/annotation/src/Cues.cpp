@@ -5,6 +5,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <puppet/annotation/Cues.hpp>
+#include <puppet/annotation/Document.hpp>
 #include <puppet/image/MaskOps.hpp>
 
 namespace puppet::annotation {
@@ -43,6 +44,11 @@ cv::Mat1b componentAt(const cv::Mat1b& m, cv::Point p) {
     }
     return image::eval(labels == l);
 }
+
+// A face's features, with pupils, freckles and a few strands of hair, are fewer than this; a
+// document holds at most kMaxParts parts.
+constexpr std::size_t kMaxFaceMarks = 32;
+static_assert(kMaxFaceMarks + 8 < static_cast<std::size_t>(kMaxParts));
 
 struct Mark {
     cv::Mat1b mask;  // filled
@@ -297,7 +303,9 @@ CueReport findCues(Annotation& a) {
     // --- the face --------------------------------------------------------------------------
     int cutY = 0;
     cv::Mat1b head = headRegion(a, &cutY);
-    // The marks inside a region: dark pieces wholly inside, neither specks nor most of it.
+    // The marks inside a region: dark pieces wholly inside, neither specks nor most of it. More
+    // than a face has (polka dots, a checked hat) are a pattern: none, and `pattern` says so.
+    int pattern = 0;
     const auto collect = [&](const cv::Mat1b& region) {
         std::vector<Mark> found;
         const cv::Rect rb = cv::boundingRect(region);
@@ -306,15 +314,26 @@ CueReport findCues(Annotation& a) {
         cv::Mat labels, stats, centroids;
         const int n =
             cv::connectedComponentsWithStats(ink(rb), labels, stats, centroids, 8, CV_32S);
-        for (int i = 1; i < n; ++i) {
-            const double area = stats.at<int>(i, cv::CC_STAT_AREA);
-            const cv::Rect box(
+        const auto boxOf = [&](int i) {
+            return cv::Rect(
                 rb.x + stats.at<int>(i, cv::CC_STAT_LEFT), rb.y + stats.at<int>(i, cv::CC_STAT_TOP),
                 stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));
-            if (area < std::max(6.0, 0.002 * regionArea) || area > 0.3 * regionArea ||
-                std::max(box.width, box.height) > 0.7 * std::max(rb.width, rb.height)) {
-                continue;
+        };
+        std::vector<int> kept;
+        for (int i = 1; i < n; ++i) {
+            const double area = stats.at<int>(i, cv::CC_STAT_AREA);
+            const cv::Rect box = boxOf(i);
+            if (area >= std::max(6.0, 0.002 * regionArea) && area <= 0.3 * regionArea &&
+                std::max(box.width, box.height) <= 0.7 * std::max(rb.width, rb.height)) {
+                kept.push_back(i);
             }
+        }
+        if (kept.size() > kMaxFaceMarks) {
+            pattern = static_cast<int>(kept.size());
+            return found;
+        }
+        for (int i : kept) {
+            const cv::Rect box = boxOf(i);
             Mark m;
             m.mask = cv::Mat1b(a.mask.size(), std::uint8_t{0});
             image::fillHoles(image::eval(labels == i)).copyTo(m.mask(rb));
@@ -349,6 +368,10 @@ CueReport findCues(Annotation& a) {
     }
     if (head.empty()) {
         report.note = "no head found";
+        return report;
+    }
+    if (marks.empty() && pattern > 0) {
+        report.note = std::to_string(pattern) + " marks in the head: a pattern, not a face";
         return report;
     }
     const cv::Rect hb = cv::boundingRect(head);
