@@ -40,6 +40,37 @@ TEST(Skeleton, StickFigureJointsFromItsMaskAlone) {
     }
 }
 
+// A stick figure drawn with an ordinary pen: a ring for the head, one line for the body, each
+// arm and each leg. At the skeleton's working scale (192 px tall) a 6 px line is a pixel wide
+// and a 2 px one less than half; the opening that cleans the outline removed them both, left the
+// head alone, and every joint, feet too, went into the head.
+TEST(Skeleton, PenLineLimbsOfAStickFigureAreFound) {
+    for (int pen : {1, 2, 3, 4, 6}) {
+        cv::Mat1b m(1000, 700, std::uint8_t{0});
+        cv::circle(m, {350, 130}, 80, 255, pen);  // filled by the figure mask's holes
+        cv::circle(m, {350, 130}, 80 - pen, 255, cv::FILLED);
+        cv::line(m, {350, 210}, {350, 560}, 255, pen);  // body
+        cv::line(m, {350, 330}, {100, 330}, 255, pen);  // right arm
+        cv::line(m, {350, 330}, {600, 330}, 255, pen);  // left arm
+        cv::line(m, {350, 560}, {200, 950}, 255, pen);  // right leg
+        cv::line(m, {350, 560}, {500, 950}, 255, pen);  // left leg
+        const auto fit = fitSkeleton(m);
+        ASSERT_TRUE(fit) << fit.error().message;
+        EXPECT_FALSE(fit->fallback) << pen << " px: " << fit->note;
+        const auto at = [&](Joint j) {
+            const auto& p = fit->joints[static_cast<std::size_t>(index(j))];
+            return cv::Point2d(p.x, p.y);
+        };
+        // Hands at the arms' ends, feet at the legs' ends (the drawing's right is image left).
+        EXPECT_LT(cv::norm(at(Joint::RightHand) - cv::Point2d(100, 330)), 60) << pen << " px";
+        EXPECT_LT(cv::norm(at(Joint::LeftHand) - cv::Point2d(600, 330)), 60) << pen << " px";
+        EXPECT_LT(cv::norm(at(Joint::RightFoot) - cv::Point2d(200, 950)), 60) << pen << " px";
+        EXPECT_LT(cv::norm(at(Joint::LeftFoot) - cv::Point2d(500, 950)), 60) << pen << " px";
+        EXPECT_LT(at(Joint::Neck).y, at(Joint::Root).y) << pen << " px";
+        EXPECT_GT(at(Joint::Root).y, 400) << pen << " px: the hips are below the arms";
+    }
+}
+
 TEST(Skeleton, ABlobFallsBackToProportionsInsideIt) {
     cv::Mat1b blob(400, 300, std::uint8_t{0});
     cv::ellipse(blob, {150, 200}, {100, 180}, 0, 0, 360, 255, cv::FILLED);

@@ -538,6 +538,68 @@ struct Roles {
     double score = -kInf;
 };
 
+// A 3x3 opening takes specks and hairline spurs off the outline. A limb drawn as one pen line (a
+// stick figure: a 6 px line is a pixel wide at the working scale) is no spur: what the opening
+// removes is put back where it is a piece at least `limbLong` px long, or where it joins two
+// pieces that would fall apart without it (a stick figure's hips, where its legs meet).
+cv::Mat1b openKeepingPenLines(const cv::Mat1b& work, int limbLong) {
+    cv::Mat1b out;
+    cv::morphologyEx(work, out, cv::MORPH_OPEN,
+                     cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+    cv::Mat1i lost, pieces;
+    cv::Mat stats, centroids;
+    const int n = cv::connectedComponentsWithStats(work & ~out, lost, stats, centroids, 8, CV_32S);
+    if (n <= 1) {
+        return out;
+    }
+    std::vector<std::uint8_t> back(static_cast<std::size_t>(n), 0);
+    for (int i = 1; i < n; ++i) {
+        back[static_cast<std::size_t>(i)] =
+            std::max(stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)) >=
+            limbLong;
+    }
+    const auto putBack = [&] {
+        for (int y = 0; y < out.rows; ++y) {
+            const int* l = lost.ptr<int>(y);
+            std::uint8_t* o = out.ptr<std::uint8_t>(y);
+            for (int x = 0; x < out.cols; ++x) {
+                if (l[x] > 0 && back[static_cast<std::size_t>(l[x])]) {
+                    o[x] = 255;
+                }
+            }
+        }
+    };
+    putBack();
+    // The pieces each short removed piece touches (8-neighbours): two or more, and it goes back.
+    cv::connectedComponents(out, pieces, 8, CV_32S);
+    std::vector<int> touched(static_cast<std::size_t>(n), 0);
+    for (int y = 0; y < out.rows; ++y) {
+        for (int x = 0; x < out.cols; ++x) {
+            const int l = lost(y, x);
+            if (l <= 0 || back[static_cast<std::size_t>(l)]) {
+                continue;
+            }
+            int& first = touched[static_cast<std::size_t>(l)];
+            for (int dy = -1; dy <= 1; ++dy) {
+                for (int dx = -1; dx <= 1; ++dx) {
+                    const int yy = y + dy, xx = x + dx;
+                    if (yy < 0 || xx < 0 || yy >= out.rows || xx >= out.cols) {
+                        continue;
+                    }
+                    const int p = pieces(yy, xx);
+                    if (p > 0 && first == 0) {
+                        first = p;
+                    } else if (p > 0 && p != first) {
+                        back[static_cast<std::size_t>(l)] = 2;
+                    }
+                }
+            }
+        }
+    }
+    putBack();
+    return out;
+}
+
 }  // namespace
 
 Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& options) {
@@ -557,15 +619,16 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
     {
         cv::Mat1b scaled;
         cv::resize(mask(box), scaled, ws, 0, 0, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-        cv::threshold(scaled, scaled, 127, 255, cv::THRESH_BINARY);
+        // Scaled down, a work pixel the figure covers at all is figure: a pen line thinner than
+        // half a work pixel (2 px on a 900 px figure) stays a line instead of vanishing.
+        cv::threshold(scaled, scaled, s < 1.0 ? 0 : 127, 255, cv::THRESH_BINARY);
         scaled.copyTo(work(cv::Rect(pad, pad, ws.width, ws.height)));
     }
     // Work px -> mask px.
     const auto toMask = [&](cv::Point2d p) {
         return glm::dvec2((p.x - pad) / s + box.x, (p.y - pad) / s + box.y);
     };
-    cv::morphologyEx(work, work, cv::MORPH_OPEN,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
+    work = openKeepingPenLines(work, std::max(4, ws.height / 10));
     work = image::fillHoles(image::largestComponent(work));
     if (cv::countNonZero(work) == 0) {
         return fail(Errc::NoFigure, "the figure is too thin to find its shape");
