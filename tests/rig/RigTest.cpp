@@ -180,6 +180,33 @@ TEST(RigViews, NestedSegmentsOfOppositeDirectionsAreMirroredTopDown) {
     }
 }
 
+// Nested mirrors about far axes would carry a segment ever farther off the page (each level by
+// about a page width), and the view's images with it: refused, naming the segment, before any
+// image is grown (a 63-deep chain on a 400 px drawing took 54 s and 520 MB).
+TEST(RigViews, ASegmentMirroredFarOffTheDrawingIsRefused) {
+    Options o;
+    o.nestedHair = true;
+    o.parts = false;
+    auto a = figure(o);
+    const auto head = static_cast<std::size_t>(segIndex(a, testing::kHeadId));
+    const auto hair = static_cast<std::size_t>(segIndex(a, testing::kHairId));
+    a.segments[head].mirrorAxisX = 0.0;
+    a.segments[hair].mirrorAxisX = static_cast<double>(a.image.cols - 1);
+    ASSERT_TRUE(annotation::validate(a)) << annotation::validate(a).error().message;
+    // The left view mirrors only the hair, about the page's right edge: still near the page.
+    EXPECT_TRUE(buildView(a, Dir::Left));
+    // The right view mirrors the head about x = 0, then the hair about that edge's image.
+    const auto r = buildView(a, Dir::Right);
+    ASSERT_FALSE(r);
+    EXPECT_EQ(r.error().code, Errc::InvalidArgument);
+    EXPECT_NE(r.error().message.find("segment " + std::to_string(testing::kHairId)),
+              std::string::npos)
+        << r.error().message;
+    EXPECT_NE(r.error().message.find("its mirror axis is far from it"), std::string::npos)
+        << r.error().message;
+    EXPECT_FALSE(build(a));
+}
+
 // --- A3: mirroring is an involution -----------------------------------------------------------
 
 // The annotation a view stands for: its pixels, masks and effective directions in the view's
@@ -563,6 +590,29 @@ TEST(RigViews, AFigureWithoutCuesGetsTwoIdenticalViewsSharingEverything) {
     }
     // Front, back, and two foot variants' front only (no part to remove): 2 textures + background.
     EXPECT_EQ(rig->textures.size(), 3u);
+}
+
+// A figure a few pixels tall (a dot of a drawing, or one drawn far from the camera) gets a mesh
+// of a few dozen vertices, not one with edges a fraction of a pixel long (995 vertices at 8 px,
+// three times the mesh of a 600 px figure, each one costing ARAP time every frame).
+TEST(RigBuild, ATinyFigureGetsNoSubPixelMesh) {
+    annotation::Annotation a;
+    const cv::Size size(40, 40);
+    a.image = cv::Mat4b(size, cv::Vec4b(250, 250, 250, 255));
+    a.mask = cv::Mat1b::zeros(size);
+    cv::ellipse(a.mask, {20, 20}, {6, 10}, 0, 0, 360, 255, cv::FILLED);  // 13 x 21 px
+    a.image.setTo(cv::Vec4b(40, 40, 160, 255), a.mask);
+    for (int j = 0; j < kJointCount; ++j) {  // a column of joints down the middle, head first
+        a.joints[static_cast<std::size_t>(j)] = glm::dvec2(18 + (j % 3) * 2, 12 + j);
+    }
+    ASSERT_TRUE(annotation::validate(a)) << annotation::validate(a).error().message;
+    BuildOptions o;
+    o.background = false;
+    const auto rig = build(a, o);
+    ASSERT_TRUE(rig) << rig.error().message;
+    const auto& mesh = rig->views[0].variants[0].mesh;
+    EXPECT_LT(mesh.rest.size(), 120u) << "a 21 px figure";
+    EXPECT_GE(mesh.rest.size(), 16u) << "every joint is still a vertex";
 }
 
 TEST(RigBuild, RefusesBadDocumentsWithAReason) {

@@ -670,7 +670,7 @@ private:
             req.snapPx = snapPx_;
             req.simplifyPx = o_.simplifyPx;
             req.minAngleDeg = o_.minAngleDeg;
-            req.maxEdgePx = o_.maxEdgeFraction * meshScalePx_;
+            req.maxEdgePx = std::max(o_.minEdgePx, o_.maxEdgeFraction * meshScalePx_);
             req.minHoleAreaPx = o_.minHoleAreaPx;
             auto mesh = detail::meshMask(req);
             if (!mesh) {

@@ -26,6 +26,12 @@ namespace {
 //       drawn | i32 depth | f64 keyLeft[9], keyRight[9] (column-major) | i32 attachSegment } }
 constexpr std::uint64_t kMaxTextures = 2048;
 constexpr int kMaxTextureSide = 16384;
+
+// A texture's origin, in drawing pixels, is within kMaxTextureSide of the drawing's (no abs():
+// INT_MIN has no absolute value).
+bool originFits(long long v) {
+    return v >= -kMaxTextureSide && v <= kMaxTextureSide;
+}
 // All textures together, decoded (4 bytes a pixel: 256 MiB). A kiosk rig has a few million.
 constexpr std::uint64_t kMaxTexturePixels = std::uint64_t{64} << 20;
 constexpr std::uint64_t kMaxPngBytes = 256u << 20;
@@ -497,12 +503,16 @@ Result<std::vector<std::uint8_t>> encode(const Rig& rig) {
                                             "x" + std::to_string(t.rgba.rows) +
                                             " px is larger than a rig file holds");
         }
+        if (!originFits(t.origin.x) || !originFits(t.origin.y)) {
+            return fail(Errc::TooLarge, "rig file: a texture at (" + std::to_string(t.origin.x) +
+                                            ", " + std::to_string(t.origin.y) +
+                                            ") lies farther off the drawing than a rig file holds");
+        }
         pixels += static_cast<std::uint64_t>(t.rgba.cols) * static_cast<std::uint64_t>(t.rgba.rows);
     }
     if (pixels > kMaxTexturePixels) {
-        return fail(Errc::TooLarge, "rig file: the textures add up to " +
-                                        std::to_string(pixels >> 20) + " Mpx, more than " +
-                                        std::to_string(kMaxTexturePixels >> 20) +
+        return fail(Errc::TooLarge, "rig file: the textures add up to " + std::to_string(pixels) +
+                                        " px, more than " + std::to_string(kMaxTexturePixels) +
                                         " (a smaller drawing size)");
     }
     for (const auto& view : rig.views) {
@@ -629,8 +639,8 @@ Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions&
         RIG_TRY(r.get(oy));
         RIG_TRY(r.get(tw));
         RIG_TRY(r.get(th));
-        if (tw <= 0 || th <= 0 || tw > kMaxTextureSide || th > kMaxTextureSide ||
-            std::abs(ox) > kMaxTextureSide || std::abs(oy) > kMaxTextureSide) {
+        if (tw <= 0 || th <= 0 || tw > kMaxTextureSide || th > kMaxTextureSide || !originFits(ox) ||
+            !originFits(oy)) {
             return bad("texture of " + std::to_string(tw) + "x" + std::to_string(th) + " at (" +
                        std::to_string(ox) + ", " + std::to_string(oy) + ")");
         }

@@ -48,6 +48,12 @@ void grow(ViewImage& v, cv::Rect need, std::vector<cv::Mat1b*> extra = {}) {
     v.area = grown;
 }
 
+// m2 / 2 as text: "12", "-3.5".
+std::string halfPixels(int m2) {
+    const int whole = m2 / 2;  // toward zero
+    return (m2 < 0 && whole == 0 ? "-" : "") + std::to_string(whole) + (m2 % 2 != 0 ? ".5" : "");
+}
+
 // Drawing-px rectangle of the horizontal mirror x' = m2 - x of `box` (drawing px).
 cv::Rect mirroredRect(cv::Rect box, int m2) {
     return {m2 - (box.x + box.width - 1), box.y, box.width, box.height};
@@ -168,7 +174,9 @@ public:
         const Dir bad = opposite(v_.side);
         for (int s : h_.segOrder) {
             if (v_.segmentDir[static_cast<std::size_t>(s)] == bad) {
-                mirrorSegment(s);
+                if (auto st = mirrorSegment(s); !st) {
+                    return tl::unexpected(st.error());
+                }
             }
         }
         for (int p : h_.partOrder) {
@@ -251,7 +259,6 @@ private:
         }
         v_.segmentDir.resize(a_.segments.size());
         v_.segmentMirrored.assign(a_.segments.size(), false);
-        v_.segmentAxis.assign(a_.segments.size(), std::numeric_limits<double>::quiet_NaN());
         segXSign_.assign(a_.segments.size(), 1);
         segXOffset_.assign(a_.segments.size(), 0);
         for (std::size_t i = 0; i < a_.segments.size(); ++i) {
@@ -259,7 +266,6 @@ private:
         }
         v_.partDir.resize(a_.parts.size());
         v_.partMirrored.assign(a_.parts.size(), false);
-        v_.partAxis.assign(a_.parts.size(), std::numeric_limits<double>::quiet_NaN());
         for (std::size_t i = 0; i < a_.parts.size(); ++i) {
             v_.partDir[i] = a_.parts[i].dir;
         }
@@ -276,7 +282,7 @@ private:
     }
 
     // Spec 2.2 step 2: the segment, its child segments, its parts and its keypoints.
-    void mirrorSegment(int s) {
+    Status mirrorSegment(int s) {
         const std::size_t su = static_cast<std::size_t>(s);
         std::vector<std::uint8_t> inSub(a_.segments.size());
         for (std::size_t t = 0; t < inSub.size(); ++t) {
@@ -297,7 +303,6 @@ private:
         } else if (!junctionAxis2(v_, sel, m2)) {
             m2 = round2(v_.joints[index(Joint::Root)].x);
         }
-        v_.segmentAxis[su] = m2 / 2.0;
 
         std::vector<int> parts;
         for (std::size_t p = 0; p < a_.parts.size(); ++p) {
@@ -318,6 +323,16 @@ private:
             }
         }
         if (!need.empty()) {
+            // Mirrors keep a figure near its page; nested ones about far axes would not.
+            const int side = std::max(a_.image.cols, a_.image.rows);
+            const cv::Rect reach(-side, -side, a_.image.cols + 2 * side, a_.image.rows + 2 * side);
+            if ((need & reach) != need) {
+                return fail(Errc::InvalidArgument,
+                            "segment " + std::to_string(seg.id) + " mirrored about x = " +
+                                halfPixels(m2) + " (after its parents' mirrors) would lie " +
+                                std::to_string(need.x < 0 ? -need.x : need.br().x - a_.image.cols) +
+                                " px off the drawing: its mirror axis is far from it");
+            }
             grow(v_, need, {&sel});
         }
         const int m2L = m2 - 2 * v_.area.x;
@@ -390,6 +405,7 @@ private:
             v_.partDir[pu] = opposite(v_.partDir[pu]);
             v_.partMirrored[pu] = !v_.partMirrored[pu];
         }
+        return {};
     }
 
     // Spec 2.8 anchor (drawing px) of part p in the current view.
@@ -436,7 +452,6 @@ private:
         const bool hasAnchor = anchor(p, a);
         if (hasAnchor) {
             const int m2 = round2(a.x);
-            v_.partAxis[static_cast<std::size_t>(p)] = m2 / 2.0;
             cv::Rect need;
             for (int q : sub) {
                 const auto& pm = v_.partMask[static_cast<std::size_t>(q)];

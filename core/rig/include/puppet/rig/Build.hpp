@@ -18,11 +18,12 @@ struct BuildOptions {
     double simplifyPx = 1.0;            // Douglas-Peucker tolerance of the contour (spec 2.6)
     double minAngleDeg = 20.7;          // Delaunay refinement bound (CGAL B = 0.125)
     double maxEdgeFraction = 1.0 / 25;  // longest mesh edge, of the figure height (or half its
-                                        // width, when that is larger)
-    double minHoleAreaPx = 16;          // smaller holes of a mask are filled
-    int inpaintRadius = 5;              // Telea (spec 2.4)
-    bool background = true;             // story-mode page with the figure inpainted out
-    bool factorize = true;              // ARAP precomputation (off: a rig to inspect only)
+                                        // width, when that is larger), and at least minEdgePx
+    double minEdgePx = 3.0;  // a figure a few px tall gets no sub-pixel mesh (995 vertices at 8 px)
+    double minHoleAreaPx = 16;  // smaller holes of a mask are filled
+    int inpaintRadius = 5;      // Telea (spec 2.4)
+    bool background = true;     // story-mode page with the figure inpainted out
+    bool factorize = true;      // ARAP precomputation (off: a rig to inspect only)
 };
 
 struct BuildReport {

@@ -29,8 +29,6 @@ struct ViewImage {
     std::array<bool, kJointCount> jointMirrored{};  // mirrored an odd number of times
     std::vector<Dir> segmentDir, partDir;           // effective directions (spec 2.2)
     std::vector<bool> segmentMirrored, partMirrored;
-    std::vector<double> segmentAxis;  // axis x (drawing px) of each segment's own mirror, or NaN
-    std::vector<double> partAxis;     // likewise for parts (their anchor line)
 
     cv::Point toLocal(cv::Point drawingPx) const { return drawingPx - area.tl(); }
 };
@@ -38,7 +36,9 @@ struct ViewImage {
 // Mirrors the annotation into the view facing `side` (Dir::Left or Dir::Right). Axes are rounded
 // to the half pixel so that mirroring maps pixel centres onto pixel centres (an exact
 // involution). Mirrored static parts leave an inpainted footprint (Telea, radius
-// `inpaintRadius`).
+// `inpaintRadius`). A segment whose mirror would take it farther off the drawing than the
+// drawing's own size (a mirror_axis_x far from it) is an error, not a view that grows without
+// bound.
 Result<ViewImage> buildView(const annotation::Annotation& a, Dir side, int inpaintRadius = 5);
 
 // True when no segment or part faces left or right: both views are the drawing itself.
