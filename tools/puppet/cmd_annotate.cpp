@@ -10,13 +10,18 @@
 //    "confidence": 0..1, "warnings": [...], "image_size", "drawing_size", "ms": total,
 //    "stage_ms": {read, page, rectify, lighting, figure, drawing, skeleton, cues, understand,
 //    write}}
-//   {"figure": false, "reason": "...", "ms": total} when there is no figure (exit 3).
-// Exit 0 figure found, 3 no figure (with the reason), 2 usage, 1 unreadable input.
+//   {"figure": false, "reason": "...", "ms": total} when there is no figure (exit 3) or the
+//   image cannot be read (exit 1).
+// Exit 0 figure found, 3 no figure (with the reason), 2 usage, 1 unreadable input (or a failure
+// to write, or an internal error: the message says which).
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -25,6 +30,7 @@
 
 #include <puppet/annotation/Document.hpp>
 #include <puppet/annotation/Understand.hpp>
+#include <puppet/base/BinaryIO.hpp>
 #include <puppet/image/Read.hpp>
 
 #include "Command.hpp"
@@ -86,8 +92,11 @@ int runAnnotate(int argc, char** argv) {
     if (!img) {
         std::fprintf(stderr, "puppet annotate: %s\n", img.error().message.c_str());
         if (json) {
-            std::printf("%s\n",
-                        ojson{{"figure", false}, {"error", img.error().message}}.dump().c_str());
+            std::printf("%s\n", ojson{{"figure", false},
+                                      {"reason", img.error().message},
+                                      {"ms", std::round(readMs * 10.0) / 10.0}}
+                                    .dump()
+                                    .c_str());
         }
         return cli::kExitBadInput;
     }
@@ -124,6 +133,31 @@ int runAnnotate(int argc, char** argv) {
     a.source.image = input;
 
     const auto w0 = std::chrono::steady_clock::now();
+    // The two pictures beside the document are written first and committed after it: a failure
+    // anywhere leaves the folder as it was, never a new document beside an old mask.
+    const std::filesystem::path dir(outDir);
+    const cv::Mat1b imageMask = annotation::maskInImage(a, img->size());
+    std::vector<bin::PendingFile> pictures;
+    {
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        std::vector<std::uint8_t> png;
+        for (const auto& [name, picture] :
+             {std::pair<const char*, cv::Mat>{"mask.png", imageMask},
+              std::pair<const char*, cv::Mat>{"overlay.png",
+                                              annotation::drawOverlay(a, u->axis)}}) {
+            if (!cv::imencode(".png", picture, png)) {
+                std::fprintf(stderr, "puppet annotate: cannot encode %s\n", name);
+                return cli::kExitBadInput;
+            }
+            auto pending = bin::PendingFile::write(dir / name, png);
+            if (!pending) {
+                std::fprintf(stderr, "puppet annotate: %s\n", pending.error().message.c_str());
+                return cli::kExitBadInput;
+            }
+            pictures.push_back(std::move(*pending));
+        }
+    }
     annotation::SaveOptions save;
     save.textureFile = "texture.png";
     save.maskFile = "drawing_mask.png";
@@ -131,12 +165,11 @@ int runAnnotate(int argc, char** argv) {
         std::fprintf(stderr, "puppet annotate: %s\n", ok.error().message.c_str());
         return cli::kExitBadInput;
     }
-    const std::filesystem::path dir(outDir);
-    const cv::Mat1b imageMask = annotation::maskInImage(a, img->size());
-    if (!cv::imwrite((dir / "mask.png").string(), imageMask) ||
-        !cv::imwrite((dir / "overlay.png").string(), annotation::drawOverlay(a, u->axis))) {
-        std::fprintf(stderr, "puppet annotate: cannot write into %s\n", outDir.c_str());
-        return cli::kExitBadInput;
+    for (auto& p : pictures) {
+        if (auto ok = p.commit(); !ok) {
+            std::fprintf(stderr, "puppet annotate: %s\n", ok.error().message.c_str());
+            return cli::kExitBadInput;
+        }
     }
     const double writeMs =
         std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - w0).count();

@@ -39,6 +39,16 @@ int runRig(int argc, char** argv) {
         std::fprintf(stderr, "puppet rig: -o %s: the output must end in .rig\n", out.c_str());
         return cli::kExitUsage;
     }
+    // Before the build (half a minute for a large drawing), not after it.
+    {
+        const std::filesystem::path folder = std::filesystem::path(out).parent_path();
+        std::error_code ec;
+        if (!folder.empty() && !std::filesystem::is_directory(folder, ec)) {
+            std::fprintf(stderr, "puppet rig: -o %s: there is no folder %s\n", out.c_str(),
+                         folder.c_str());
+            return cli::kExitUsage;
+        }
+    }
     auto a = annotation::load(in);
     if (!a) {
         return cli::report(
