@@ -1,6 +1,7 @@
 // `puppet rig-show FILE.rig -o DIR`: writes PNGs of every view's masks, textures, mesh
 // wireframes and part layers, so that a person can look at a rig.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -102,7 +103,10 @@ int runRigShow(int argc, char** argv) {
             write(stem + "_mask.png", mask);
             write(stem + "_front.png", front.rgba);
             write(stem + "_back.png", back.rgba);
-            write(stem + "_mesh.png", wireframe(view, var, front, 2));
+            // Twice the size to see the edges, unless that would pass 4096 px (a 16384 px
+            // texture would need 2 GB at twice the size).
+            const int scale = std::max(front.rgba.cols, front.rgba.rows) <= 2048 ? 2 : 1;
+            write(stem + "_mesh.png", wireframe(view, var, front, scale));
         }
         for (const auto& p : view.parts) {
             if (p.texture >= 0) {
