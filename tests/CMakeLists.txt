@@ -1,5 +1,5 @@
 # Unit, golden, render, integration and hw tests (CTest labels), fuzz targets and benchmarks.
-add_library(puppet_testsupport STATIC support/TestData.cpp)
+add_library(puppet_testsupport STATIC support/ScratchDir.cpp support/TestData.cpp)
 add_library(puppet::testsupport ALIAS puppet_testsupport)
 target_include_directories(puppet_testsupport PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support/include)
 target_link_libraries(puppet_testsupport PUBLIC puppet::base PRIVATE puppet::warnings)

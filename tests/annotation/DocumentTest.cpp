@@ -10,6 +10,7 @@
 
 #include <puppet/annotation/Document.hpp>
 #include <puppet/base/BinaryIO.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #include "Fixtures.hpp"
 
@@ -24,12 +25,7 @@ bool same(const cv::Mat& a, const cv::Mat& b) {
            (a.empty() || cv::norm(a, b, cv::NORM_INF) == 0);
 }
 
-std::filesystem::path tempDir(const std::string& name) {
-    auto d = std::filesystem::temp_directory_path() /
-             ("puppet-annotation-" + name + "-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(d);
-    return d;
-}
+using puppet::testing::ScratchDir;
 
 TEST(Document, FixtureIsValid) {
     const auto ok = validate(makeFigure());
@@ -38,7 +34,8 @@ TEST(Document, FixtureIsValid) {
 
 TEST(Document, SaveLoadRoundTripKeepsEverything) {
     const Annotation a = makeFigure();
-    const auto dir = tempDir("roundtrip");
+    const ScratchDir scratch("puppet-annotation-roundtrip");
+    const auto dir = scratch / "doc";  // not there yet
     ASSERT_TRUE(save(a, dir));
     for (const char* f : {"annotations.json", "texture.png", "mask.png", "segment_1.png",
                           "segment_2.png", "part_11.png", "part_12.png", "part_13.png"}) {
@@ -82,7 +79,6 @@ TEST(Document, SaveLoadRoundTripKeepsEverything) {
     EXPECT_EQ(b->source.image, "photo.jpg");
     EXPECT_EQ(b->source.imageSize, cv::Size(1000, 1500));
     EXPECT_EQ(cv::norm(cv::Mat(b->source.drawingToImage), cv::Mat(a.source.drawingToImage)), 0.0);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(Document, SavedJsonFollowsTheSchema) {
@@ -105,7 +101,8 @@ TEST(Document, SavedJsonFollowsTheSchema) {
 TEST(Document, SaveRefusesAnInvalidDocument) {
     Annotation a = makeFigure();
     a.segments[0].id = 2;
-    const auto dir = tempDir("refuse");
+    const ScratchDir scratch("puppet-annotation-refuse");
+    const auto dir = scratch / "doc";  // not there yet
     const auto ok = save(a, dir);
     ASSERT_FALSE(ok);
     EXPECT_NE(ok.error().message.find("already used"), std::string::npos);
@@ -117,7 +114,8 @@ TEST(Document, AFailedSaveLeavesTheFolderAsItWas) {
     // last part (a folder stands where part_13.png goes): no file of the first may change and
     // no temporary file may stay behind.
     const Annotation a = makeFigure();
-    const auto dir = tempDir("failedsave");
+    const ScratchDir scratch("puppet-annotation-failedsave");
+    const auto dir = scratch / "doc";  // not there yet
     ASSERT_TRUE(save(a, dir));
     std::filesystem::remove(dir / "part_13.png");
     std::filesystem::create_directory(dir / "part_13.png");
@@ -148,15 +146,13 @@ TEST(Document, AFailedSaveLeavesTheFolderAsItWas) {
         ASSERT_TRUE(after.count(name)) << name;
         EXPECT_TRUE(after[name] == bytes) << name << " changed";
     }
-    std::filesystem::remove_all(dir);
 }
 
 TEST(Document, ManyMasksNamingOneBigFileAreRefusedBeforeTheyFillMemory) {
     // A few KB on disk: 40 segments all naming one blank 4096 x 4096 PNG. Each was decoded in
     // full before any check (5.5 GB for 320 masks); the document's pixels now have a budget.
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("puppet-doc-amplified-" + std::to_string(::getpid()));
-    std::filesystem::create_directories(dir);
+    const ScratchDir scratch("puppet-doc-amplified");
+    const auto& dir = scratch.path();
     const cv::Mat1b blank(4096, 4096, std::uint8_t{0});
     ASSERT_TRUE(cv::imwrite((dir / "z.png").string(), blank));
     ASSERT_TRUE(cv::imwrite((dir / "t.png").string(), blank));
@@ -175,7 +171,6 @@ TEST(Document, ManyMasksNamingOneBigFileAreRefusedBeforeTheyFillMemory) {
     EXPECT_EQ(a.error().code, Errc::TooLarge) << a.error().message;
     EXPECT_NE(a.error().message.find("together are more than"), std::string::npos)
         << a.error().message;
-    std::filesystem::remove_all(dir);
 }
 
 TEST(Document, LoadOfAMissingFolderSaysSo) {

@@ -8,6 +8,7 @@
 
 #include <puppet/annotation/Document.hpp>
 #include <puppet/annotation/ImportAd.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 #include <puppet/testing/TestData.hpp>
 
 #include "Fixtures.hpp"
@@ -15,14 +16,12 @@
 namespace puppet::annotation {
 namespace {
 
+using puppet::testing::ScratchDir;
+
 // Writes a predecessor character folder from the test fixture.
-std::filesystem::path writeCharacter(const std::string& name, const Annotation& a,
-                                     const std::string& extraYaml = "",
-                                     const std::string& dropJoint = "") {
-    auto d = std::filesystem::temp_directory_path() /
-             ("puppet-importad-" + name + "-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(d);
-    std::filesystem::create_directories(d);
+ScratchDir writeCharacter(const std::string& name, const Annotation& a,
+                          const std::string& extraYaml = "", const std::string& dropJoint = "") {
+    ScratchDir d("puppet-importad-" + name);
     cv::imwrite((d / "texture.png").string(), a.image);
     cv::imwrite((d / "mask.png").string(), a.mask);
     std::ofstream y(d / "char_cfg.yaml");
@@ -47,7 +46,7 @@ TEST(ImportAd, SyntheticCharacterImportsExactly) {
     const Annotation fig = testing::makeFigure();
     const auto dir = writeCharacter("exact", fig, "favourite_colour: blue\n");
     ImportNotes notes;
-    const auto a = importAnimatedDrawings(dir, &notes);
+    const auto a = importAnimatedDrawings(dir.path(), &notes);
     ASSERT_TRUE(a) << a.error().message;
     EXPECT_TRUE(notes.lines.empty());
     EXPECT_EQ(cv::norm(a->mask, fig.mask, cv::NORM_INF), 0.0);
@@ -61,7 +60,6 @@ TEST(ImportAd, SyntheticCharacterImportsExactly) {
     EXPECT_EQ(a->leftFoot.dir, Dir::None);
     EXPECT_EQ(a->rightFoot.dir, Dir::None);
     EXPECT_EQ(a->source.imageSize, fig.image.size());
-    std::filesystem::remove_all(dir);
 }
 
 TEST(ImportAd, RepairsAreMadeAndNoted) {
@@ -71,7 +69,7 @@ TEST(ImportAd, RepairsAreMadeAndNoted) {
     fig.joints[6] = {5.0, 180.0};                        // right hand far off the arm
     const auto dir = writeCharacter("repair", fig);
     ImportNotes notes;
-    const auto a = importAnimatedDrawings(dir, &notes);
+    const auto a = importAnimatedDrawings(dir.path(), &notes);
     ASSERT_TRUE(a) << a.error().message;
     ASSERT_EQ(notes.lines.size(), 3u);
     EXPECT_NE(notes.lines[0].find("2 pieces"), std::string::npos) << notes.lines[0];
@@ -81,51 +79,45 @@ TEST(ImportAd, RepairsAreMadeAndNoted) {
     EXPECT_EQ(a->mask(150, 100), 255);
     EXPECT_EQ(a->mask(static_cast<int>(a->joints[6].y), static_cast<int>(a->joints[6].x)), 255);
     EXPECT_TRUE(validate(*a));
-    std::filesystem::remove_all(dir);
 }
 
 TEST(ImportAd, RefusesWhatItCannotUse) {
     const Annotation fig = testing::makeFigure();
     {
         const auto dir = writeCharacter("nojoint", fig, "", "left_knee");
-        const auto a = importAnimatedDrawings(dir);
+        const auto a = importAnimatedDrawings(dir.path());
         ASSERT_FALSE(a);
         EXPECT_EQ(a.error().code, Errc::Unsupported);
         EXPECT_NE(a.error().message.find("missing left_knee"), std::string::npos);
-        std::filesystem::remove_all(dir);
     }
     {
         const auto dir = writeCharacter("nomask", fig);
         std::filesystem::remove(dir / "mask.png");
-        const auto a = importAnimatedDrawings(dir);
+        const auto a = importAnimatedDrawings(dir.path());
         ASSERT_FALSE(a);
         EXPECT_EQ(a.error().code, Errc::NotFound);
         EXPECT_NE(a.error().message.find("mask.png: no such file"), std::string::npos);
-        std::filesystem::remove_all(dir);
     }
     {
         const auto dir = writeCharacter("size", fig);
         cv::imwrite((dir / "mask.png").string(), cv::Mat1b::zeros(10, 10));
-        const auto a = importAnimatedDrawings(dir);
+        const auto a = importAnimatedDrawings(dir.path());
         ASSERT_FALSE(a);
         EXPECT_NE(a.error().message.find("but mask.png is 10x10"), std::string::npos);
-        std::filesystem::remove_all(dir);
     }
     {
         const auto dir = writeCharacter("yaml", fig);
         std::ofstream(dir / "char_cfg.yaml") << "skeleton: [ {name: root, loc: [1, 2] }\n";
-        const auto a = importAnimatedDrawings(dir);
+        const auto a = importAnimatedDrawings(dir.path());
         ASSERT_FALSE(a);
         EXPECT_EQ(a.error().code, Errc::ParseError);
-        std::filesystem::remove_all(dir);
     }
     {
         const auto dir = writeCharacter("loc", fig);
         std::ofstream(dir / "char_cfg.yaml") << "skeleton:\n- name: root\n  loc: [1]\n";
-        const auto a = importAnimatedDrawings(dir);
+        const auto a = importAnimatedDrawings(dir.path());
         ASSERT_FALSE(a);
         EXPECT_NE(a.error().message.find("'loc' must be [x, y]"), std::string::npos);
-        std::filesystem::remove_all(dir);
     }
 }
 
@@ -151,13 +143,12 @@ TEST_P(ImportAdChar, ImportsAndRoundTrips) {
         moved += l.rfind("moved ", 0) == 0 ? 1 : 0;
     }
     EXPECT_LE(moved, 2);
-    const auto out =
-        std::filesystem::temp_directory_path() / (std::string("puppet-importad-out-") + GetParam());
+    const ScratchDir scratch(std::string("puppet-importad-out-") + GetParam());
+    const auto out = scratch / "doc";
     ASSERT_TRUE(save(*a, out));
     const auto b = load(out);
     ASSERT_TRUE(b) << b.error().message;
     EXPECT_EQ(b->joints, a->joints);
-    std::filesystem::remove_all(out);
 }
 
 TEST(ImportAd, CuesOnRequest) {
@@ -180,8 +171,8 @@ TEST(ImportAd, CuesOnRequest) {
 
 TEST(ImportAd, CuesOnADrawingTwoPixelsHigh) {
     // The cue finder's threshold neighbourhood shrank to one pixel and OpenCV threw.
-    const auto dir = std::filesystem::temp_directory_path() / "puppet-importad-thin";
-    std::filesystem::create_directories(dir);
+    const ScratchDir scratch("puppet-importad-thin");
+    const auto& dir = scratch.path();
     ASSERT_TRUE(
         cv::imwrite((dir / "texture.png").string(), cv::Mat3b(2, 60, cv::Vec3b(200, 200, 200))));
     ASSERT_TRUE(cv::imwrite((dir / "mask.png").string(), cv::Mat1b(2, 60, std::uint8_t{255})));
@@ -205,7 +196,6 @@ TEST(ImportAd, CuesOnADrawingTwoPixelsHigh) {
     if (a) {
         EXPECT_TRUE(a->parts.empty());
     }
-    std::filesystem::remove_all(dir);
 }
 
 INSTANTIATE_TEST_SUITE_P(ImportAd, ImportAdChar,

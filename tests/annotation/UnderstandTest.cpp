@@ -16,6 +16,7 @@
 #include <puppet/annotation/Understand.hpp>
 #include <puppet/image/MaskOps.hpp>
 #include <puppet/image/Read.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 #include <puppet/testing/TestData.hpp>
 
 #include "../image/Synthetic.hpp"
@@ -231,8 +232,8 @@ TEST(Understand, TheUnderstoodDocumentSavesAndLoads) {
     FigureSpec f = standard();
     f.faceDir = 1;
     const Synth s = understandPage(f);
-    const auto dir = std::filesystem::temp_directory_path() /
-                     ("puppet-understood-" + std::to_string(::getpid()));
+    const puppet::testing::ScratchDir scratch("puppet-understood");
+    const auto dir = scratch / "doc";
     SaveOptions o;
     o.maskFile = "drawing_mask.png";
     ASSERT_TRUE(save(s.u.annotation, dir, o));
@@ -243,7 +244,6 @@ TEST(Understand, TheUnderstoodDocumentSavesAndLoads) {
     EXPECT_EQ(cv::norm(cv::Mat(back->source.drawingToImage),
                        cv::Mat(s.u.annotation.source.drawingToImage)),
               0.0);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(Understand, RefusalsSayWhy) {

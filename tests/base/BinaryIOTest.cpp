@@ -2,11 +2,11 @@
 #include <filesystem>
 #include <iterator>
 #include <sys/resource.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <puppet/base/BinaryIO.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 namespace puppet::bin {
 namespace {
@@ -114,12 +114,8 @@ TEST(BinaryIO, Crc32MatchesTheStandardCheckValue) {
 
 namespace fs = std::filesystem;
 
-fs::path freshDir(const std::string& name) {
-    const fs::path d =
-        fs::temp_directory_path() / ("puppet-binio-" + name + "-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
+puppet::testing::ScratchDir freshDir(const std::string& name) {
+    return puppet::testing::ScratchDir("puppet-binio-" + name);
 }
 
 // (readFile, not istreambuf_iterator: GCC 12 at -O3 warns of a null dereference in it.)
@@ -142,8 +138,7 @@ TEST(BinaryIO, WriteFileReplacesTheWholeFile) {
     ASSERT_TRUE(writeFile(dir / "a.bin", bytesOf(std::string(5000, 'x'))));
     ASSERT_TRUE(writeFile(dir / "a.bin", bytesOf("short")));
     EXPECT_EQ(contents(dir / "a.bin"), "short");
-    EXPECT_EQ(entries(dir), 1u) << "no temporary file is left";
-    fs::remove_all(dir);
+    EXPECT_EQ(entries(dir.path()), 1u) << "no temporary file is left";
 }
 
 TEST(BinaryIO, AFullDiskLeavesTheOldFile) {
@@ -164,8 +159,7 @@ TEST(BinaryIO, AFullDiskLeavesTheOldFile) {
     EXPECT_EQ(st.error().code, Errc::IoError);
     EXPECT_NE(st.error().message.find("keep.rig"), std::string::npos) << st.error().message;
     EXPECT_EQ(contents(dir / "keep.rig"), old);
-    EXPECT_EQ(entries(dir), 1u) << "the partial temporary file is removed";
-    fs::remove_all(dir);
+    EXPECT_EQ(entries(dir.path()), 1u) << "the partial temporary file is removed";
 }
 
 TEST(BinaryIO, PendingFilesReplaceTheirTargetsOnlyWhenCommitted) {
@@ -175,17 +169,16 @@ TEST(BinaryIO, PendingFilesReplaceTheirTargetsOnlyWhenCommitted) {
         auto a = PendingFile::write(dir / "a.png", bytesOf("new a"));
         ASSERT_TRUE(a) << a.error().message;
         EXPECT_EQ(contents(dir / "a.png"), "old a") << "not before commit";
-        EXPECT_EQ(entries(dir), 2u);
+        EXPECT_EQ(entries(dir.path()), 2u);
     }
     EXPECT_EQ(contents(dir / "a.png"), "old a") << "dropped without commit";
-    EXPECT_EQ(entries(dir), 1u);
+    EXPECT_EQ(entries(dir.path()), 1u);
     auto b = PendingFile::write(dir / "b.png", bytesOf("new b"));
     ASSERT_TRUE(b);
     ASSERT_TRUE(b->commit());
     EXPECT_EQ(contents(dir / "b.png"), "new b");
     EXPECT_FALSE(b->commit()) << "a second commit has nothing to rename";
-    EXPECT_EQ(entries(dir), 2u);
-    fs::remove_all(dir);
+    EXPECT_EQ(entries(dir.path()), 2u);
 }
 
 TEST(BinaryIO, FoldersAreNamedAsFolders) {
@@ -203,7 +196,6 @@ TEST(BinaryIO, FoldersAreNamedAsFolders) {
     const auto nowhere = writeFile(dir / "no" / "x.rig", bytesOf("data"));
     ASSERT_FALSE(nowhere);
     EXPECT_EQ(nowhere.error().code, Errc::NotFound);
-    fs::remove_all(dir);
 }
 
 }  // namespace

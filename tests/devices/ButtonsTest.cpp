@@ -10,6 +10,7 @@
 #include <gtest/gtest.h>
 
 #include <puppet/drivers/Buttons.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #if PUPPET_HAVE_GPIOD
 #include <puppet/drivers/GpiodButtons.hpp>
@@ -310,8 +311,8 @@ TEST(WaitingButtons, FindsButtonsThatComeLateAndAgainAfterTheyGo) {
 TEST(ButtonsFactory, ForcedScriptFromAFile) {
     FakeClock clock;
     EventLoop loop(clock);
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("puppet-buttons-" + std::to_string(::getpid()) + ".txt");
+    const puppet::testing::ScratchDir scratch("puppet-buttons");
+    const auto path = scratch / "script.txt";
     std::ofstream(path) << "10 play down\n60 play up\n";
     ButtonsConfig config;
     config.backend = "script";
@@ -325,7 +326,6 @@ TEST(ButtonsFactory, ForcedScriptFromAFile) {
         [&](const ButtonEvent& e) { presses += e.action == ButtonAction::Press; });
     ASSERT_TRUE(runFakeTime(loop, clock, 1s));
     EXPECT_EQ(presses, 1);
-    std::filesystem::remove(path);
 
     config.script.scriptPath = "/nonexistent/script.txt";
     auto fallback = openButtons(loop, config);

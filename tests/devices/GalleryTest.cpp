@@ -14,6 +14,7 @@
 #include <puppet/drivers/FileSystem.hpp>
 #include <puppet/drivers/Gallery.hpp>
 #include <puppet/drivers/MemoryFileSystem.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 namespace puppet::drivers {
 
@@ -551,15 +552,9 @@ TEST(GalleryFullDisk, UnreadableFolderFailsOpenWithTheReason) {
 
 class StoragePosix : public ::testing::Test {
 protected:
-    void SetUp() override {
-        dir_ = std::filesystem::temp_directory_path() /
-               ("puppet-gallery-" + std::to_string(::getpid()) + "-" +
-                ::testing::UnitTest::GetInstance()->current_test_info()->name());
-        std::filesystem::remove_all(dir_);
-        std::filesystem::create_directories(dir_);
-    }
-    void TearDown() override { std::filesystem::remove_all(dir_); }
-    std::filesystem::path dir_;
+    const puppet::testing::ScratchDir dir_{
+        std::string("puppet-gallery-") +
+        ::testing::UnitTest::GetInstance()->current_test_info()->name()};
 };
 
 TEST_F(StoragePosix, RealFolderRoundTripAndQuarantine) {

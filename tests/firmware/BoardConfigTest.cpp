@@ -5,13 +5,13 @@
 #include <optional>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 #include <utility>
 #include <vector>
 
 #include <gtest/gtest.h>
 
 #include <puppet/firmware/BoardConfig.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 #include <puppet/testing/TestData.hpp>
 
 namespace puppet::firmware {
@@ -248,20 +248,14 @@ TEST(BoardConfig, UnknownKeysAreWarningsNamingTheKey) {
 
 class BoardFallback : public ::testing::Test {
 protected:
-    void SetUp() override {
-        dir_ = std::filesystem::temp_directory_path() /
-               ("puppet-board-fallback-" + std::to_string(::getpid()));
-        std::filesystem::remove_all(dir_);
-        std::filesystem::create_directories(dir_ / "custom");
-    }
-    void TearDown() override { std::filesystem::remove_all(dir_); }
+    void SetUp() override { std::filesystem::create_directories(dir_ / "custom"); }
     std::filesystem::path write(const std::string& text) {
         std::ofstream(dir_ / "custom" / "board.json") << text;
         return dir_ / "custom";
     }
     std::filesystem::path packaged() const { return puppet::testing::sourceDir() / "board"; }
     CleanBoardEnv clean_;
-    std::filesystem::path dir_;
+    const puppet::testing::ScratchDir dir_{"puppet-board-fallback"};
 };
 
 TEST_F(BoardFallback, AGoodBoardIsUsedAsItIs) {

@@ -9,6 +9,7 @@
 #include <puppet/firmware/Kiosk.hpp>
 #include <puppet/firmware/Script.hpp>
 #include <puppet/testing/Allocations.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 #include <puppet/testing/TestData.hpp>
 
 namespace puppet::firmware {
@@ -16,8 +17,8 @@ namespace {
 
 TEST(KioskFrameLoop, AllocatesNothingPerFrameInAttractShowCheckAndStaff) {
     PUPPET_REQUIRE_DATA(photo, "animated-drawings/characters/char4/original_img.png");
-    const auto out = std::filesystem::temp_directory_path() / "puppet-kiosk-frameloop";
-    std::filesystem::remove_all(out);
+    const puppet::testing::ScratchDir scratch("puppet-kiosk-frameloop");
+    const auto out = scratch / "out";  // not there yet
     Variables vars{{"out", out.string()},
                    {"build_assets", PUPPET_TEST_ASSETS_DIR},
                    {"install_prefix", "/usr"}};
@@ -77,7 +78,6 @@ TEST(KioskFrameLoop, AllocatesNothingPerFrameInAttractShowCheckAndStaff) {
     ASSERT_GT(counts[State::Staff].frames, 20u);
     EXPECT_EQ(counts[State::Check].allocating, 0u);
     EXPECT_EQ(counts[State::Staff].allocating, 0u);
-    std::filesystem::remove_all(out);
 }
 
 }  // namespace

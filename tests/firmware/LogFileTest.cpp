@@ -3,12 +3,12 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <puppet/base/Log.hpp>
 #include <puppet/firmware/Service.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 namespace puppet::firmware {
 namespace {
@@ -23,10 +23,8 @@ std::string slurp(const std::filesystem::path& p) {
 TEST(LogFile, IsRotatedAtItsSizeSoItNeverFillsTheGallerysDisk) {
     // The log file lives on the gallery's disk: unbounded, weeks of lines (or a camera sending
     // bad frames) filled it and every child's save failed.
-    const auto dir =
-        std::filesystem::temp_directory_path() / ("puppet-logfile-" + std::to_string(::getpid()));
-    std::filesystem::remove_all(dir);
-    std::filesystem::create_directories(dir);
+    const puppet::testing::ScratchDir scratch("puppet-logfile");
+    const auto& dir = scratch.path();
     const auto file = dir / "kiosk.log";
     constexpr std::uint64_t kMax = 4096;
     installLogSink(file.string(), kMax);
@@ -53,7 +51,6 @@ TEST(LogFile, IsRotatedAtItsSizeSoItNeverFillsTheGallerysDisk) {
     installLogSink();
     EXPECT_NE(slurp(file).find("after the restart"), std::string::npos);
     EXPECT_LE(std::filesystem::file_size(file), kMax);
-    std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -23,6 +23,7 @@
 #include <puppet/firmware/Worker.hpp>
 #include <puppet/scene/DrawList.hpp>
 #include <puppet/testing/Allocations.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #include "../image/Synthetic.hpp"
 
@@ -180,7 +181,8 @@ TEST(SimClock, RealTimeFlowsWhenNothingIsSkipped) {
 // --- event log -----------------------------------------------------------------------------------
 
 TEST(EventLog, WritesOneJsonObjectALine) {
-    const auto file = std::filesystem::temp_directory_path() / "puppet-eventlog-test.jsonl";
+    const puppet::testing::ScratchDir scratch("puppet-eventlog-test");
+    const auto file = scratch / "events.jsonl";
     {
         EventLog log;
         ASSERT_TRUE(log.open(file));
@@ -201,7 +203,6 @@ TEST(EventLog, WritesOneJsonObjectALine) {
     EXPECT_FALSE(lines[0].contains("detail"));
     EXPECT_EQ(lines[1]["t_ms"], 1523);
     EXPECT_EQ(lines[1]["detail"], "play pressed; \"quoted\"\nnew line\ttab \x01");
-    std::filesystem::remove(file);
 }
 
 TEST(EventLog, OpenFailsOnAnUnwritablePath) {
@@ -390,8 +391,8 @@ TEST(Recorder, WritesPngsThatReadBackExactly) {
     for (std::size_t i = 0; i < img.rgba.size(); ++i) {
         img.rgba[i] = static_cast<std::uint8_t>((i * 7919) % 251);
     }
-    const auto dir = std::filesystem::temp_directory_path() / "puppet-recorder-test";
-    std::filesystem::remove_all(dir);
+    const puppet::testing::ScratchDir scratch("puppet-recorder-test");
+    const auto dir = scratch / "out";  // not there yet
     {
         auto r = Recorder::open(dir, 3);
         ASSERT_TRUE(r) << r.error().message;
@@ -415,7 +416,6 @@ TEST(Recorder, WritesPngsThatReadBackExactly) {
             ASSERT_EQ(v[0], p[2]);
         }
     }
-    std::filesystem::remove_all(dir);
 }
 
 // --- the power switch ----------------------------------------------------------------------------

@@ -6,15 +6,11 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include <puppet/image/Read.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 #include <puppet/testing/TestData.hpp>
 
 namespace puppet::image {
 namespace {
-
-std::filesystem::path temp(const std::string& name) {
-    return std::filesystem::temp_directory_path() /
-           ("puppet-read-" + std::to_string(::getpid()) + "-" + name);
-}
 
 void writeBytes(const std::filesystem::path& p, const std::vector<std::uint8_t>& b) {
     std::ofstream(p, std::ios::binary)
@@ -40,7 +36,8 @@ TEST(Read, ExifOrientationIsApplied) {
     // 80 x 40: red left half, blue right half.
     cv::Mat3b img(40, 80, cv::Vec3b(0, 0, 255));
     img(cv::Rect(40, 0, 40, 40)).setTo(cv::Vec3b(255, 0, 0));
-    const auto path = temp("exif.jpg");
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / "exif.jpg";
     const auto bytes = jpegWithOrientation6(img);
     writeBytes(path, bytes);
     const auto r = readImage(path);
@@ -52,42 +49,41 @@ TEST(Read, ExifOrientationIsApplied) {
     EXPECT_GT(top[2], 200);
     EXPECT_LT(top[0], 60);
     EXPECT_GT(bottom[0], 200);
-    std::filesystem::remove(path);
 }
 
 TEST(Read, TransparencyBecomesWhitePaper) {
     cv::Mat4b img(20, 20, cv::Vec4b(0, 0, 0, 0));
     img(cv::Rect(5, 5, 10, 10)).setTo(cv::Vec4b(10, 20, 30, 255));
-    const auto path = temp("alpha.png");
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / "alpha.png";
     cv::imwrite(path.string(), img);
     const auto r = readImage(path);
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_EQ((*r)(0, 0), cv::Vec3b(255, 255, 255));
     EXPECT_EQ((*r)(10, 10), cv::Vec3b(10, 20, 30));
-    std::filesystem::remove(path);
 }
 
 TEST(Read, BadFilesAreRefusedWithTheReason) {
     const auto missing = readImage("/nonexistent/photo.jpg");
     ASSERT_FALSE(missing);
     EXPECT_EQ(missing.error().code, Errc::NotFound);
-    const auto path = temp("garbage.jpg");
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / "garbage.jpg";
     std::ofstream(path) << "this is not an image";
     const auto garbage = readImage(path);
     ASSERT_FALSE(garbage);
     EXPECT_EQ(garbage.error().code, Errc::BadImage);
     EXPECT_NE(garbage.error().message.find("not a PNG or JPEG"), std::string::npos)
         << garbage.error().message;
-    std::filesystem::remove(path);
 }
 
 // readImage refuses `bytes` (written to a file called `name`) as BadImage, saying `why`.
 void expectBadImage(const std::string& name, const std::vector<std::uint8_t>& bytes,
                     const std::string& why) {
-    const auto path = temp(name);
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / name;
     writeBytes(path, bytes);
     const auto r = readImage(path);
-    std::filesystem::remove(path);
     ASSERT_FALSE(r) << name;
     EXPECT_EQ(r.error().code, Errc::BadImage) << name;
     EXPECT_NE(r.error().message.find(why), std::string::npos) << r.error().message;
@@ -129,7 +125,8 @@ TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
         jpg[at] = 30000 >> 8;
         jpg[at + 1] = 30000 & 0xFF;
     }
-    const auto path = temp("huge.jpg");
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / "huge.jpg";
     writeBytes(path, jpg);
     const auto r = readImage(path);
     ASSERT_FALSE(r);
@@ -139,7 +136,6 @@ TEST(Read, AHeaderClaimingAHugeImageIsRefusedBeforeDecoding) {
     const auto small = decodeImageFile(path, cv::IMREAD_UNCHANGED, {.maxSide = 8192});
     ASSERT_FALSE(small);
     EXPECT_EQ(small.error().code, Errc::TooLarge);
-    std::filesystem::remove(path);
 }
 
 TEST(Read, AJpegCutShortIsRefused) {
@@ -155,10 +151,10 @@ TEST(Read, AJpegCutShortIsRefused) {
     expectBadImage("half.jpg", half, "cut short");
     std::vector<std::uint8_t> appended = jpg;
     appended.insert(appended.end(), {'M', 'o', 't', 'i', 'o', 'n', 0xFF, 0xD8, 0x00});
-    const auto path = temp("appended.jpg");
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / "appended.jpg";
     writeBytes(path, appended);
     const auto r = readImage(path);
-    std::filesystem::remove(path);
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_EQ(r->size(), img.size());
 }
@@ -173,17 +169,18 @@ TEST(Read, MoreThanTheMegapixelLimitIsRefusedBeforeDecoding) {
     jpg[sof + 6] = 9000 & 0xFF;
     jpg[sof + 7] = 10000 >> 8;
     jpg[sof + 8] = 10000 & 0xFF;
-    const auto path = temp("90mpx.jpg");
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / "90mpx.jpg";
     writeBytes(path, jpg);
     const auto r = readImage(path);
-    std::filesystem::remove(path);
     ASSERT_FALSE(r);
     EXPECT_EQ(r.error().code, Errc::TooLarge);
     EXPECT_NE(r.error().message.find("megapixels"), std::string::npos) << r.error().message;
 }
 
 TEST(Read, AFileOverTheByteLimitIsRefusedUnread) {
-    const auto path = temp("big.png");
+    const puppet::testing::ScratchDir scratch("puppet-read");
+    const auto path = scratch / "big.png";
     std::vector<std::uint8_t> png;
     cv::imencode(".png", cv::Mat3b(64, 64, cv::Vec3b(1, 2, 3)), png);
     writeBytes(path, png);
@@ -193,7 +190,6 @@ TEST(Read, AFileOverTheByteLimitIsRefusedUnread) {
     const auto ok = decodeImageFile(path, cv::IMREAD_COLOR, {.maxFileBytes = png.size()});
     ASSERT_TRUE(ok) << ok.error().message;
     EXPECT_EQ(ok->size(), cv::Size(64, 64));
-    std::filesystem::remove(path);
 }
 
 TEST(Read, PhoneJpegFromTheDataIsUpright) {

@@ -2,13 +2,13 @@
 #include <filesystem>
 #include <fstream>
 #include <string>
-#include <unistd.h>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include <puppet/motion/ClipBuilder.hpp>
 #include <puppet/motion/ClipFile.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #include "Synthetic.hpp"
 
@@ -214,10 +214,7 @@ TEST(ClipBuilder, RefusesPositionsAFloatCannotHold) {
 }
 
 TEST(LoadMotion, PicksTheReaderByTheExtensionInAnyCase) {
-    namespace fs = std::filesystem;
-    const fs::path dir =
-        fs::temp_directory_path() / ("puppet-load-motion-" + std::to_string(::getpid()));
-    fs::create_directories(dir);
+    const puppet::testing::ScratchDir dir("puppet-load-motion");
     const std::string text = syntheticBvh(fair());
     std::ofstream(dir / "Walk.BVH") << text;
     auto fromBvh = loadMotion(dir / "Walk.BVH");
@@ -233,7 +230,6 @@ TEST(LoadMotion, PicksTheReaderByTheExtensionInAnyCase) {
     ASSERT_FALSE(other);
     EXPECT_EQ(other.error().code, Errc::Unsupported);
     EXPECT_FALSE(loadMotion(dir / "missing.bvh"));
-    fs::remove_all(dir);
 }
 
 }  // namespace

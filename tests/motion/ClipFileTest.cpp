@@ -1,12 +1,12 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <puppet/base/BinaryIO.hpp>
 #include <puppet/motion/ClipFile.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 namespace puppet::motion {
 namespace {
@@ -73,8 +73,8 @@ TEST(ClipFile, RoundTripsEveryField) {
 }
 
 TEST(ClipFile, SavesAndLoads) {
-    const auto path = std::filesystem::temp_directory_path() /
-                      ("puppet-clip-test-" + std::to_string(::getpid()) + ".clip");
+    const puppet::testing::ScratchDir scratch("puppet-clip-test");
+    const auto path = scratch / "a.clip";
     ASSERT_TRUE(saveClip(sampleClip(), path));
     auto back = loadClip(path);
     std::filesystem::remove(path);
@@ -194,9 +194,8 @@ TEST(ClipFile, ValidateNamesTheProblem) {
     c = sampleClip();
     c.info.upAxis = 'W';
     EXPECT_FALSE(validate(c));
-    const auto never = std::filesystem::path(::testing::TempDir()) /
-                       ("never-written-" + std::to_string(::getpid()) + ".clip");
-    std::filesystem::remove(never);
+    const puppet::testing::ScratchDir scratch("puppet-clip-never");
+    const auto never = scratch / "never-written.clip";
     EXPECT_FALSE(saveClip(c, never));
     EXPECT_FALSE(std::filesystem::exists(never));
 }

@@ -1,12 +1,12 @@
 #include <cmath>
 #include <fstream>
 #include <numbers>
-#include <unistd.h>
 
 #include <glm/geometric.hpp>
 #include <gtest/gtest.h>
 
 #include <puppet/scene/Camera.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 namespace puppet::scene {
 namespace {
@@ -81,8 +81,8 @@ TEST(Camera, PathPassesThroughItsKeysAndClampsAtTheEnds) {
 }
 
 TEST(Camera, PathFileParsesWithComments) {
-    const auto file = std::filesystem::path(::testing::TempDir()) /
-                      ("camera-path-" + std::to_string(::getpid()) + ".txt");
+    const puppet::testing::ScratchDir scratch("puppet-camera-path");
+    const auto file = scratch / "path.txt";
     {
         std::ofstream out(file);
         out << "# t yaw pitch distance height\n0 0 10 3.3\n\n5 360 10 3.3 0.6  # a full turn\n";

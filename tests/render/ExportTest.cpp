@@ -4,13 +4,13 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <unistd.h>
 #include <vector>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include <puppet/export/VideoWriter.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #ifdef PUPPET_HAVE_GIF  // GIF and MP4 come with ffmpeg; so does the decoder that checks them
 extern "C" {
@@ -27,12 +27,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path tempDir(const std::string& name) {
-    const fs::path d = fs::path(::testing::TempDir()) /
-                       ("puppet-export-" + name + "-" + std::to_string(::getpid()));
-    fs::remove_all(d);
-    fs::create_directories(d);
-    return d;
+puppet::testing::ScratchDir tempDir(const std::string& name) {
+    return puppet::testing::ScratchDir("puppet-export-" + name);
 }
 
 // A test frame: a warm gradient with a dark square moving right by 3 px per frame; with
@@ -417,7 +413,7 @@ TEST(Export, AnUnfinishedVideoLeavesThePreviousFile) {
         EXPECT_EQ(decodeAll(dir / name, fw, fh).size(), 2u) << name << ": replaced once finished";
     }
     std::size_t files = 0;
-    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) {
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir.path())) {
         ++files;
     }
     EXPECT_EQ(files, names.size()) << "no temporary file is left";

@@ -7,7 +7,6 @@
 #include <fstream>
 #include <string>
 #include <sys/wait.h>
-#include <unistd.h>
 
 #include <gtest/gtest.h>
 #include <opencv2/core.hpp>
@@ -15,6 +14,7 @@
 
 #include <puppet/motion/ClipFile.hpp>
 #include <puppet/rig/RigFile.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #include "DemoCharacter.hpp"
 
@@ -27,19 +27,15 @@ class RenderCli : public ::testing::Test {
 protected:
     static void SetUpTestSuite() {
         // One folder per process: CTest runs each test in its own process, in parallel.
-        dir_ = new fs::path(fs::path(::testing::TempDir()) /
-                            ("puppet-render-cli-" + std::to_string(::getpid())));
-        fs::remove_all(*dir_);
-        fs::create_directories(*dir_);
+        dir_ = new ScratchDir("puppet-render-cli");
         auto demo = demoRig();
         ASSERT_TRUE(demo) << demo.error().message;
         ASSERT_TRUE(rig::save((*demo)->rig, *dir_ / "demo.rig"));
         ASSERT_TRUE(motion::saveClip(standingClip(true), *dir_ / "stand.clip"));
     }
     static void TearDownTestSuite() {
-        std::error_code ec;
-        fs::remove_all(*dir_, ec);
         delete dir_;
+        dir_ = nullptr;
     }
 
     // Runs `puppet render ARGS` and returns its exit code; stderr into `err`.
@@ -64,9 +60,9 @@ protected:
     static std::string rigAndClip() {
         return (*dir_ / "demo.rig").string() + " " + (*dir_ / "stand.clip").string();
     }
-    static fs::path* dir_;
+    static ScratchDir* dir_;
 };
-fs::path* RenderCli::dir_ = nullptr;
+ScratchDir* RenderCli::dir_ = nullptr;
 
 TEST_F(RenderCli, WritesNumberedPngFramesOfTheRequestedSize) {
     const fs::path pattern = *dir_ / "front-%04d.png";

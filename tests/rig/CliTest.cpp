@@ -15,6 +15,7 @@
 
 #include <puppet/annotation/Document.hpp>
 #include <puppet/base/BinaryIO.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #include "SyntheticFigure.hpp"
 
@@ -24,9 +25,8 @@ namespace {
 namespace fs = std::filesystem;
 
 int run(const std::string& args, std::string* out = nullptr) {
-    // Per process: ctest runs these tests as parallel processes.
-    const fs::path log =
-        fs::temp_directory_path() / ("puppet-rig-cli-out-" + std::to_string(::getpid()) + ".txt");
+    const puppet::testing::ScratchDir scratch("puppet-rig-cli-out");
+    const fs::path log = scratch / "out.txt";
     const std::string cmd = std::string(PUPPET_CLI) + " " + args + " >" + log.string() + " 2>&1";
     const int status = std::system(cmd.c_str());
     if (out) {
@@ -35,20 +35,14 @@ int run(const std::string& args, std::string* out = nullptr) {
         ss << in.rdbuf();
         *out = ss.str();
     }
-    std::error_code ec;
-    fs::remove(log, ec);
     return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
 class RigCli : public ::testing::Test {
 protected:
-    void SetUp() override {
-        dir = fs::temp_directory_path() / ("puppet-rig-cli-" + std::to_string(::getpid()));
-        fs::remove_all(dir);
-        ASSERT_TRUE(annotation::save(testing::figure(), dir / "ann"));
-    }
-    void TearDown() override { fs::remove_all(dir); }
-    fs::path dir;
+    void SetUp() override { ASSERT_TRUE(annotation::save(testing::figure(), dir / "ann")); }
+    const puppet::testing::ScratchDir scratch_{"puppet-rig-cli"};
+    const fs::path dir = scratch_.path();
 };
 
 TEST_F(RigCli, RigWritesTheFileAndPrintsItsSummary) {

@@ -10,6 +10,7 @@
 #include <puppet/base/BinaryIO.hpp>
 #include <puppet/rig/Build.hpp>
 #include <puppet/rig/RigFile.hpp>
+#include <puppet/testing/ScratchDir.hpp>
 
 #include "SyntheticFigure.hpp"
 
@@ -137,8 +138,7 @@ TEST(RigFile, SharedViewsStayShared) {
 }
 
 TEST(RigFile, SavesAndLoadsFilesAndNamesMissingOnes) {
-    const auto dir = std::filesystem::temp_directory_path() / "puppet-rig-file-test";
-    std::filesystem::create_directories(dir);
+    const puppet::testing::ScratchDir dir("puppet-rig-file-test");
     ASSERT_TRUE(save(synthetic(), dir / "a.rig"));
     auto loaded = load(dir / "a.rig");
     ASSERT_TRUE(loaded) << loaded.error().message;
@@ -146,7 +146,6 @@ TEST(RigFile, SavesAndLoadsFilesAndNamesMissingOnes) {
     auto missing = load(dir / "missing.rig");
     ASSERT_FALSE(missing);
     EXPECT_EQ(missing.error().code, Errc::NotFound);
-    std::filesystem::remove_all(dir);
 }
 
 TEST(RigFile, AMeshLargerThanTheReaderTakesIsNotWritten) {
