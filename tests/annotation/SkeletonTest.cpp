@@ -40,10 +40,10 @@ TEST(Skeleton, StickFigureJointsFromItsMaskAlone) {
     }
 }
 
-// A stick figure drawn with an ordinary pen: a ring for the head, one line for the body, each
-// arm and each leg. At the skeleton's working scale (192 px tall) a 6 px line is a pixel wide
-// and a 2 px one less than half; the opening that cleans the outline removed them both, left the
-// head alone, and every joint, feet too, went into the head.
+// A stick figure drawn with an ordinary pen, 1 to 6 px: a ring for the head, one line for the
+// body, each arm and each leg. At the skeleton's working scale (192 px tall) a 6 px line is a
+// pixel wide and a 2 px one less than half; the threshold or the opening that cleans the outline
+// removed them, left the head alone, and every joint, feet too, went into the head.
 TEST(Skeleton, PenLineLimbsOfAStickFigureAreFound) {
     for (int pen : {1, 2, 3, 4, 6}) {
         cv::Mat1b m(1000, 700, std::uint8_t{0});

@@ -538,65 +538,86 @@ struct Roles {
     double score = -kInf;
 };
 
-// A 3x3 opening takes specks and hairline spurs off the outline. A limb drawn as one pen line (a
-// stick figure: a 6 px line is a pixel wide at the working scale) is no spur: what the opening
-// removes is put back where it is a piece at least `limbLong` px long, or where it joins two
-// pieces that would fall apart without it (a stick figure's hips, where its legs meet).
-cv::Mat1b openKeepingPenLines(const cv::Mat1b& work, int limbLong) {
-    cv::Mat1b out;
-    cv::morphologyEx(work, out, cv::MORPH_OPEN,
-                     cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3}));
-    cv::Mat1i lost, pieces;
+// The figure at the working scale: the area-averaged mask where it covers at least half a work
+// pixel, opened (3x3) to take specks and hairline spurs off the outline. A limb drawn as one pen
+// line is no spur, though: a 6 px line is a pixel wide here (the opening removes it) and a 2 px
+// one less than half (the threshold does). So what the figure covers at all (`anyCover`) and
+// the opening left out is put back where it is a line of its own: a piece at least `limbLong`
+// long once the figure's rim (the pixels next to the opened figure) is set aside, with the rim
+// pixels that join it to the figure; and any other piece that joins two pieces which would
+// fall apart without it (a stick figure's hips).
+cv::Mat1b figureAtWorkScale(const cv::Mat1b& scaled, bool anyCover, int limbLong) {
+    const cv::Mat1b kernel = cv::getStructuringElement(cv::MORPH_ELLIPSE, {3, 3});
+    cv::Mat1b out, covered, near;
+    cv::threshold(scaled, covered, 127, 255, cv::THRESH_BINARY);
+    cv::morphologyEx(covered, out, cv::MORPH_OPEN, kernel);
+    if (anyCover) {
+        cv::threshold(scaled, covered, 0, 255, cv::THRESH_BINARY);
+    }
+    const cv::Mat1b lost = covered & ~out;
+    cv::dilate(out, near, kernel);
+    cv::Mat1i pieces;
     cv::Mat stats, centroids;
-    const int n = cv::connectedComponentsWithStats(work & ~out, lost, stats, centroids, 8, CV_32S);
-    if (n <= 1) {
-        return out;
-    }
-    std::vector<std::uint8_t> back(static_cast<std::size_t>(n), 0);
-    for (int i = 1; i < n; ++i) {
-        back[static_cast<std::size_t>(i)] =
-            std::max(stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT)) >=
-            limbLong;
-    }
-    const auto putBack = [&] {
-        for (int y = 0; y < out.rows; ++y) {
-            const int* l = lost.ptr<int>(y);
-            std::uint8_t* o = out.ptr<std::uint8_t>(y);
-            for (int x = 0; x < out.cols; ++x) {
-                if (l[x] > 0 && back[static_cast<std::size_t>(l[x])]) {
-                    o[x] = 255;
-                }
+    const int n =
+        cv::connectedComponentsWithStats(lost & ~near, pieces, stats, centroids, 8, CV_32S);
+    cv::Mat1b lines(out.size(), std::uint8_t{0});
+    for (int y = 0; y < out.rows; ++y) {
+        const int* l = pieces.ptr<int>(y);
+        std::uint8_t* o = lines.ptr<std::uint8_t>(y);
+        for (int x = 0; x < out.cols; ++x) {
+            if (l[x] > 0 && std::max(stats.at<int>(l[x], cv::CC_STAT_WIDTH),
+                                     stats.at<int>(l[x], cv::CC_STAT_HEIGHT)) >= limbLong) {
+                o[x] = 255;
             }
         }
-    };
-    putBack();
-    // The pieces each short removed piece touches (8-neighbours): two or more, and it goes back.
-    cv::connectedComponents(out, pieces, 8, CV_32S);
-    std::vector<int> touched(static_cast<std::size_t>(n), 0);
+    }
+    if (n > 1) {
+        cv::Mat1b joined;
+        cv::dilate(lines, joined, kernel);
+        out |= lines | (joined & lost);
+    }
+    // Pieces still left out that touch two or more pieces of the figure (8-neighbours) go back.
+    cv::Mat1i figure;
+    const int m =
+        cv::connectedComponentsWithStats(lost & ~out, pieces, stats, centroids, 8, CV_32S);
+    if (m <= 1) {
+        return out;
+    }
+    cv::connectedComponents(out, figure, 8, CV_32S);
+    std::vector<int> first(static_cast<std::size_t>(m), 0);
+    std::vector<std::uint8_t> bridge(static_cast<std::size_t>(m), 0);
     for (int y = 0; y < out.rows; ++y) {
         for (int x = 0; x < out.cols; ++x) {
-            const int l = lost(y, x);
-            if (l <= 0 || back[static_cast<std::size_t>(l)]) {
+            const int l = pieces(y, x);
+            if (l <= 0 || bridge[static_cast<std::size_t>(l)]) {
                 continue;
             }
-            int& first = touched[static_cast<std::size_t>(l)];
+            int& f = first[static_cast<std::size_t>(l)];
             for (int dy = -1; dy <= 1; ++dy) {
                 for (int dx = -1; dx <= 1; ++dx) {
                     const int yy = y + dy, xx = x + dx;
                     if (yy < 0 || xx < 0 || yy >= out.rows || xx >= out.cols) {
                         continue;
                     }
-                    const int p = pieces(yy, xx);
-                    if (p > 0 && first == 0) {
-                        first = p;
-                    } else if (p > 0 && p != first) {
-                        back[static_cast<std::size_t>(l)] = 2;
+                    const int q = figure(yy, xx);
+                    if (q > 0 && f == 0) {
+                        f = q;
+                    } else if (q > 0 && q != f) {
+                        bridge[static_cast<std::size_t>(l)] = 1;
                     }
                 }
             }
         }
     }
-    putBack();
+    for (int y = 0; y < out.rows; ++y) {
+        const int* l = pieces.ptr<int>(y);
+        std::uint8_t* o = out.ptr<std::uint8_t>(y);
+        for (int x = 0; x < out.cols; ++x) {
+            if (l[x] > 0 && bridge[static_cast<std::size_t>(l[x])]) {
+                o[x] = 255;
+            }
+        }
+    }
     return out;
 }
 
@@ -619,17 +640,23 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
     {
         cv::Mat1b scaled;
         cv::resize(mask(box), scaled, ws, 0, 0, s < 1.0 ? cv::INTER_AREA : cv::INTER_LINEAR);
-        // Scaled down, a work pixel the figure covers at all is figure: a pen line thinner than
-        // half a work pixel (2 px on a 900 px figure) stays a line instead of vanishing.
-        cv::threshold(scaled, scaled, s < 1.0 ? 0 : 127, 255, cv::THRESH_BINARY);
         scaled.copyTo(work(cv::Rect(pad, pad, ws.width, ws.height)));
     }
     // Work px -> mask px.
     const auto toMask = [&](cv::Point2d p) {
         return glm::dvec2((p.x - pad) / s + box.x, (p.y - pad) / s + box.y);
     };
-    work = openKeepingPenLines(work, std::max(4, ws.height / 10));
-    work = image::fillHoles(image::largestComponent(work));
+    {
+        // Pen lines thinner than half a work pixel (2 px on a 900 px figure) vanish at the
+        // threshold, and the figure with them (its head is left): then every pixel the figure
+        // covers at all counts.
+        const int limbLong = std::max(4, ws.height / 10);
+        cv::Mat1b shape = image::largestComponent(figureAtWorkScale(work, false, limbLong));
+        if (s < 1.0 && cv::boundingRect(shape).height < 0.8 * ws.height) {
+            shape = image::largestComponent(figureAtWorkScale(work, true, limbLong));
+        }
+        work = image::fillHoles(shape);
+    }
     if (cv::countNonZero(work) == 0) {
         return fail(Errc::NoFigure, "the figure is too thin to find its shape");
     }
@@ -1012,8 +1039,32 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
             p = cv::Point2d(q);
         }
     }
+    // And onto the mask itself: the working figure is up to a work pixel fatter (any coverage
+    // counts), so a joint on its rim can lie a few mask pixels outside the drawing.
+    const int snapReach = static_cast<int>(std::ceil(2.0 / s)) + 2;
+    const cv::Rect all(0, 0, mask.cols, mask.rows);
+    std::vector<cv::Point> near;
     for (std::size_t i = 0; i < j.size(); ++i) {
-        fit.joints[i] = toMask(j[i]);
+        glm::dvec2 m = toMask(j[i]);
+        const cv::Point c(static_cast<int>(std::lround(m.x)), static_cast<int>(std::lround(m.y)));
+        if (!all.contains(c) || !mask(c)) {
+            const cv::Rect win =
+                cv::Rect(c.x - snapReach, c.y - snapReach, 2 * snapReach + 1, 2 * snapReach + 1) &
+                all;
+            near.clear();
+            if (!win.empty()) {
+                cv::findNonZero(mask(win), near);
+            }
+            double best = std::numeric_limits<double>::max();
+            for (const cv::Point& q : near) {
+                const double d = std::hypot(q.x + win.x - m.x, q.y + win.y - m.y);
+                if (d < best) {
+                    best = d;
+                    m = glm::dvec2(q.x + win.x, q.y + win.y);
+                }
+            }
+        }
+        fit.joints[i] = m;
     }
     return fit;
 }
