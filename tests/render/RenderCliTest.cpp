@@ -12,8 +12,15 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <puppet/display/HeadlessDisplay.hpp>
+#include <puppet/export/Movie.hpp>
+#include <puppet/export/VideoWriter.hpp>
 #include <puppet/motion/ClipFile.hpp>
+#include <puppet/render/Renderer.hpp>
+#include <puppet/retarget/Retarget.hpp>
 #include <puppet/rig/RigFile.hpp>
+#include <puppet/scene/Character.hpp>
+#include <puppet/scene/Stage.hpp>
 #include <puppet/testing/ScratchDir.hpp>
 
 #include "DemoCharacter.hpp"
@@ -154,6 +161,69 @@ TEST_F(RenderCli, RefusesBadInputWithTheRightExitCode) {
 #else
     EXPECT_EQ(odd, 1) << "no MP4 in this build";
 #endif
+}
+
+TEST_F(RenderCli, AMovieOfMoreThanAnHourIsAUsageError) {
+    // A mistyped range rendered until the disk was full (2875 PNGs in 15 s and on).
+    std::string err;
+    EXPECT_EQ(
+        render(rigAndClip() + " --frames 0:9223372036854775807 -o " + (*dir_ / "long.gif").string(),
+               &err),
+        2);
+    EXPECT_NE(err.find("at most an hour"), std::string::npos) << err;
+    EXPECT_EQ(render(rigAndClip() + " --frames 0:108001 -o " + (*dir_ / "long.gif").string(), &err),
+              2)
+        << "30 fps";
+    EXPECT_FALSE(fs::exists(*dir_ / "long.gif"));
+}
+
+// Stopped by its progress callback (what `puppet render` does on SIGINT or SIGTERM): Cancelled,
+// and once the writer is gone nothing is left, neither the movie nor its temporary file.
+TEST_F(RenderCli, AStoppedMovieLeavesNothingBehind) {
+    auto demo = demoRig();
+    ASSERT_TRUE(demo) << demo.error().message;
+    display::HeadlessConfig config;
+    config.size = {64, 64};
+    config.samples = 0;
+    auto display = display::HeadlessDisplay::open(config);
+    if (!display) {
+        GTEST_SKIP() << "no headless OpenGL ES: " << display.error().message;
+    }
+    ASSERT_TRUE((*display)->makeCurrent());
+    auto renderer = render::Renderer::create();
+    ASSERT_TRUE(renderer) << renderer.error().message;
+    const motion::Clip clip = standingClip();
+    const auto binding = retarget::bindClip(clip);
+    ASSERT_TRUE(binding) << binding.error().message;
+    scene::Stage stage{scene::StageOptions{}};
+    scene::Character character(*(*demo)->model, scene::CharacterOptions{});
+    character.play(clip, *binding);
+    stage.add(character);
+    const ScratchDir out("puppet-movie-stop");
+#ifdef PUPPET_HAVE_MP4
+    const fs::path target = out / "stopped.mp4";  // written as it goes, into a temporary file
+#else
+    const fs::path target = out / "stopped.gif";
+#endif
+    {
+        video::VideoOptions vo;
+        vo.frameCount = 100;
+        auto writer = video::openVideo(target, 64, 64, vo);
+        ASSERT_TRUE(writer) << writer.error().message;
+        video::MovieOptions movie;
+        movie.frames = {0, 100};
+        int calls = 0;
+        const auto st = video::renderMovie(stage, **display, **renderer, **writer, movie,
+                                           [&calls](std::int64_t done, std::int64_t) {
+                                               ++calls;
+                                               return done < 3;
+                                           });
+        ASSERT_FALSE(st);
+        EXPECT_EQ(st.error().code, Errc::Cancelled) << st.error().message;
+        EXPECT_EQ(calls, 3) << "it stops after the frame whose callback said so";
+    }
+    renderer->reset();  // with its context current
+    EXPECT_TRUE(fs::is_empty(out.path())) << fs::directory_iterator(out.path())->path();
 }
 
 }  // namespace

@@ -5,9 +5,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <signal.h>
 #include <string>
 #include <unistd.h>
 #include <vector>
@@ -31,6 +33,28 @@
 namespace {
 
 using namespace puppet;
+
+// A movie is at most an hour long and ends within a day of the clip's start: a mistyped
+// --frames must not fill the disk.
+constexpr double kMaxMovieSeconds = 3600;
+constexpr double kMaxEndSeconds = 24 * 3600;
+
+// Set by SIGINT, SIGTERM and SIGHUP: the movie stops after its frame and nothing is published
+// (no half-written MP4, no temporary file left behind).
+volatile std::sig_atomic_t gStop = 0;
+
+void onStopSignal(int) {
+    gStop = 1;
+}
+
+void catchStopSignals() {
+    struct sigaction sa {};
+    sa.sa_handler = onStopSignal;
+    sigemptyset(&sa.sa_mask);
+    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+        sigaction(sig, &sa, nullptr);
+    }
+}
 
 int failWith(int code, const std::string& what, const std::string& message) {
     return cli::report("render", code, what, message);
@@ -99,6 +123,13 @@ int runRender(int argc, char** argv) {
     std::int64_t first = 0, end = 0;
     if (!frames.empty() && !parseFrames(frames, first, end)) {
         return failWith(cli::kExitUsage, "--frames", "'" + frames + "' is not A:B with 0 <= A < B");
+    }
+    if (!frames.empty() && (static_cast<double>(end - first) > kMaxMovieSeconds * fps ||
+                            static_cast<double>(end) > kMaxEndSeconds * fps)) {
+        return failWith(cli::kExitUsage, "--frames",
+                        "'" + frames + "': at most an hour of frames (" +
+                            std::to_string(static_cast<std::int64_t>(kMaxMovieSeconds * fps)) +
+                            " at this --fps), ending within a day");
     }
     auto container = video::containerFor(out);
     if (!container) {
@@ -195,15 +226,21 @@ int runRender(int argc, char** argv) {
     movie.frames = {first, end};
     movie.fps = fps;
     int status = cli::kExitOk;
+    catchStopSignals();
     {
         video::ProgressBar bar("rendering " + std::filesystem::path(out).filename().string());
-        auto st =
-            video::renderMovie(stage, **display, **renderer, **writer, movie,
-                               [&bar](std::int64_t done, std::int64_t total) { bar(done, total); });
-        if (!st) {
+        auto st = video::renderMovie(stage, **display, **renderer, **writer, movie,
+                                     [&bar](std::int64_t done, std::int64_t total) {
+                                         bar(done, total);
+                                         return gStop == 0;
+                                     });
+        if (!st && st.error().code == Errc::Cancelled) {
+            status = failWith(cli::kExitInterrupted, out, st.error().message + ", on a signal");
+        } else if (!st) {
             status = failWith(cli::kExitBadInput, out, st.error().message);
         }
     }
+    writer->reset();    // an unfinished movie removes its temporary file here
     renderer->reset();  // with its context current
     return status;
 }

@@ -50,8 +50,10 @@ Status renderMovie(scene::Stage& stage, display::HeadlessDisplay& display,
         if (auto st = writer.write(view); !st) {
             return st;
         }
-        if (progress) {
-            progress(f - options.frames.first + 1, total);
+        if (progress && !progress(f - options.frames.first + 1, total)) {
+            return fail(Errc::Cancelled, "stopped after " +
+                                             std::to_string(f - options.frames.first + 1) + " of " +
+                                             std::to_string(total) + " frames");
         }
     }
     return writer.finish();

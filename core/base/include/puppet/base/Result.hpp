@@ -21,6 +21,7 @@ enum class Errc {
     NoFigure,         // a drawing in which no usable figure was found
     BadImage,         // a photo that cannot be used (too dark, blurred, no page, ...)
     DeviceError,      // a device failed or went away
+    Cancelled,        // stopped at its caller's request (a signal, a stop callback)
     Internal,         // a bug: an invariant of our own code
 };
 

@@ -25,11 +25,12 @@ struct MovieOptions {
     double fps = 30.0;
 };
 
-// Called after each frame with (frames done, frames in total).
-using ProgressFn = std::function<void(std::int64_t done, std::int64_t total)>;
+// Called after each frame with (frames done, frames in total); false stops the movie.
+using ProgressFn = std::function<bool(std::int64_t done, std::int64_t total)>;
 
 // Renders frames [first, end) of `stage` on `display` (its size is the video's) with
 // `renderer` (created in the display's context) into `writer`, then finishes the writer.
+// Stopped by `progress`: Errc::Cancelled, the writer not finished (nothing is published).
 Status renderMovie(scene::Stage& stage, display::HeadlessDisplay& display,
                    render::Renderer& renderer, VideoWriter& writer, const MovieOptions& options,
                    const ProgressFn& progress = {});
