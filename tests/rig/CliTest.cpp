@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include <puppet/annotation/Document.hpp>
 #include <puppet/base/BinaryIO.hpp>
@@ -127,6 +128,49 @@ TEST_F(RigCli, BadInputFailsWithAReason) {
     EXPECT_EQ(run("rig-show " + (dir / "bad.rig").string() + " -o " + (dir / "s").string(), &out),
               1);
     EXPECT_NE(out.find("bad.rig"), std::string::npos) << out;
+    // An output folder that does not exist is said before the build (half a minute for a large
+    // drawing), as a usage error.
+    EXPECT_EQ(
+        run("rig " + (dir / "ann").string() + " -o " + (dir / "nowhere" / "x.rig").string(), &out),
+        2);
+    EXPECT_NE(out.find("there is no folder"), std::string::npos) << out;
+}
+
+// The folder annotate writes holds the document and the two pictures beside it, all from the
+// same photo; an unreadable photo prints the documented JSON ({figure, reason, ms}).
+TEST_F(RigCli, AnnotateWritesItsPicturesWithTheDocumentAndSaysWhyAPhotoIsUnreadable) {
+    cv::Mat3b page(900, 700, cv::Vec3b(245, 245, 245));
+    cv::circle(page, {350, 200}, 80, {40, 40, 40}, cv::FILLED);
+    cv::rectangle(page, cv::Rect(300, 280, 100, 260), {40, 40, 40}, cv::FILLED);
+    cv::line(page, {310, 300}, {150, 450}, {40, 40, 40}, 24);
+    cv::line(page, {390, 300}, {550, 450}, {40, 40, 40}, 24);
+    cv::line(page, {320, 530}, {260, 820}, {40, 40, 40}, 28);
+    cv::line(page, {380, 530}, {440, 820}, {40, 40, 40}, 28);
+    const fs::path photo = dir / "figure.png";
+    ASSERT_TRUE(cv::imwrite(photo.string(), page));
+    std::string out;
+    ASSERT_EQ(run("annotate " + photo.string() + " -o " + (dir / "a").string(), &out), 0) << out;
+    for (const char* f : {"annotations.json", "mask.png", "overlay.png"}) {
+        EXPECT_TRUE(fs::exists(dir / "a" / f)) << f;
+    }
+    for (const auto& e : fs::directory_iterator(dir / "a")) {
+        EXPECT_NE(e.path().filename().string().front(), '.') << "a temporary file left behind";
+    }
+    {
+        std::ofstream bad(dir / "broken.png", std::ios::binary);
+        bad << "\x89PNG\r\n\x1a\n not the rest of a PNG";
+    }
+    ASSERT_EQ(
+        run("annotate " + (dir / "broken.png").string() + " -o " + (dir / "b").string() + " --json",
+            &out),
+        1);
+    const auto brace = out.find("{\"figure\"");
+    ASSERT_NE(brace, std::string::npos) << out;
+    const auto j = nlohmann::json::parse(out.substr(brace, out.find('\n', brace) - brace));
+    EXPECT_EQ(j["figure"], false);
+    EXPECT_TRUE(j["reason"].is_string());
+    EXPECT_TRUE(j["ms"].is_number());
+    EXPECT_FALSE(fs::exists(dir / "b" / "annotations.json"));
 }
 
 }  // namespace

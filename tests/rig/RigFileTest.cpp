@@ -187,6 +187,12 @@ TEST(RigFile, TexturesLargerThanTheReaderTakesAreNotWritten) {
     const auto wide = encode(big);
     ASSERT_FALSE(wide);
     EXPECT_EQ(wide.error().code, Errc::TooLarge);
+    // A small texture placed farther off the drawing than the reader takes: not written.
+    big.textures.back().rgba = cv::Mat4b(2, 2, cv::Vec4b(255, 255, 255, 255));
+    big.textures.back().origin = {-20000, 0};
+    const auto far = encode(big);
+    ASSERT_FALSE(far);
+    EXPECT_NE(far.error().message.find("-20000"), std::string::npos) << far.error().message;
 }
 
 TEST(RigFile, EveryTruncationIsRefused) {
@@ -253,6 +259,17 @@ TEST(RigFile, DamagedPayloadsWithValidChecksumsNeverCrashTheLoader) {
     r = decode(bin::seal(kRigMagic, kRigFileVersion, p));
     ASSERT_FALSE(r);
     EXPECT_NE(r.error().message.find("Mpx"), std::string::npos) << r.error().message;
+    // A first texture at x = INT_MIN (std::abs of it overflowed to INT_MIN, which passed the
+    // bound, and its quads were drawn 2^31 px away) or at y = 16385: refused.
+    for (const auto& [at, value] : {std::pair<std::size_t, std::int32_t>{8, INT32_MIN},
+                                    std::pair<std::size_t, std::int32_t>{12, 16385}}) {
+        p = payload;
+        std::memcpy(p.data() + countAt + 8 + at - 8, &value, sizeof(value));
+        r = decode(bin::seal(kRigMagic, kRigFileVersion, p));
+        ASSERT_FALSE(r) << value;
+        EXPECT_NE(r.error().message.find(std::to_string(value)), std::string::npos)
+            << r.error().message;
+    }
 }
 
 TEST(RigFile, GeometryFarOffOrNotPlanarIsNeitherWrittenNorRead) {
