@@ -311,6 +311,34 @@ TEST(Understand, ACrookedSheetRunningOutOfTheFrameKeepsTheChildsFigure) {
     const cv::Mat1b got = maskInImage(u->annotation, photo.size());
     EXPECT_GT(image::iou(got, want), 0.8)
         << cv::boundingRect(got) << " vs " << cv::boundingRect(want);
+    EXPECT_FALSE(u->doubtful) << "the figure is whole";
+}
+
+TEST(Understand, AFigureCutByThePhotosEdgeIsDoubtful) {
+    // The same sheet, its figure drawn lower: the photo's bottom edge cuts its legs. Said, and
+    // a person should look (the kiosk shows its check screen first).
+    cv::Mat3b page = testing::blankPage({1200, 1640}, {235, 240, 240});
+    FigureSpec f;
+    f.top = {600, 850};
+    f.height = 700;
+    f.stroke = 6;
+    testing::drawFigure(page, f);
+    const std::array<cv::Point2f, 4> from = {cv::Point2f(0, 0), cv::Point2f(1200, 0),
+                                             cv::Point2f(1200, 1640), cv::Point2f(0, 1640)};
+    const std::array<cv::Point2f, 4> to = {cv::Point2f(310, 470), cv::Point2f(1545, 340),
+                                           cv::Point2f(1720, 2030), cv::Point2f(485, 2160)};
+    const cv::Mat pageToPhoto = cv::getPerspectiveTransform(from.data(), to.data());
+    cv::Mat3b photo(1800, 2040, cv::Vec3b(45, 55, 69));
+    cv::warpPerspective(page, photo, pageToPhoto, photo.size(), cv::INTER_LINEAR,
+                        cv::BORDER_TRANSPARENT);
+    auto u = understand(photo);
+    ASSERT_TRUE(u) << u.error().message;
+    bool cut = false;
+    for (const auto& w : u->warnings) {
+        cut = cut || w.find("figure cut off") != std::string::npos;
+    }
+    EXPECT_TRUE(cut);
+    EXPECT_TRUE(u->doubtful);
 }
 
 TEST(Understand, ATexturedSurfaceIsNotAFigure) {
