@@ -224,6 +224,20 @@ INSTANTIATE_TEST_SUITE_P(
         Bad{R"({"board": "x", "display": {"samples": 0}})", "display.samples: must be 1..16"},
         Bad{R"({"board": "x", "display": {"anisotropy": 100}})", "display.anisotropy"}));
 
+TEST(BoardConfig, ABoardThatLeavesOutTheConfidenceGetsTheOneThePackagedBoardsUse) {
+    // The guides give 0.3 as the default; the built-in 0.6 sent every real drawing (their
+    // confidence is 0.1 to 0.5) to the check screen on a board that left the key out.
+    const CleanBoardEnv clean;
+    auto bare = parseBoard(R"({"board": "x"})", "/b", vars());
+    ASSERT_TRUE(bare) << bare.error().message;
+    for (const char* b : {"sim", "rpi5", "x86-kiosk"}) {
+        auto c = loadBoard(puppet::testing::sourceDir() / "board" / b, vars());
+        ASSERT_TRUE(c) << b << ": " << c.error().message;
+        EXPECT_DOUBLE_EQ(c->kiosk.confidence, bare->kiosk.confidence) << b;
+    }
+    EXPECT_DOUBLE_EQ(bare->kiosk.confidence, 0.3);
+}
+
 TEST(BoardConfig, UnknownKeysAreWarningsNamingTheKey) {
     // A key from a newer firmware (met after a rollback) or a misspelt one: the rest of the
     // board is used, and the warning names the key for the staff screen.

@@ -92,7 +92,7 @@ struct BehaviourSettings {
     int steadyMs = 1200;                // how long the page must stay still
     std::string clipSet = "all";        // "all" or a file name stem prefix ("dance", "walk")
     std::size_t attractCharacters = 5;  // gallery characters dancing in Attract
-    double confidence = 0.6;            // understanding below this shows Check first
+    double confidence = 0.3;            // understanding below this shows Check first
     int drawingPx = 640;  // the drawing's longer side in the rig (screen scale), 128..2048
     int watchdogMs = 0;   // 0: from systemd (WATCHDOG_USEC), else this
 };
