@@ -615,6 +615,33 @@ TEST(RigBuild, ATinyFigureGetsNoSubPixelMesh) {
     EXPECT_GE(mesh.rest.size(), 16u) << "every joint is still a vertex";
 }
 
+// The story-mode page is drawn stretched over the drawing's own footprint: a big page is stored
+// at most 2048 px on its long side, its aspect kept (an 8192 px page alone filled a rig file's
+// texture budget and no rig could be saved).
+TEST(RigBuild, ABigPagesBackgroundIsStoredAtScreenSize) {
+    annotation::Annotation a;
+    const cv::Size size(2600, 3400);
+    a.image = cv::Mat4b(size, cv::Vec4b(240, 245, 250, 255));
+    cv::rectangle(a.image, cv::Rect(0, 3000, 2600, 400), cv::Scalar(90, 140, 60, 255), cv::FILLED);
+    a.mask = cv::Mat1b::zeros(size);
+    cv::ellipse(a.mask, {1300, 1700}, {200, 500}, 0, 0, 360, 255, cv::FILLED);
+    a.image.setTo(cv::Vec4b(40, 40, 160, 255), a.mask);
+    for (int j = 0; j < kJointCount; ++j) {
+        a.joints[static_cast<std::size_t>(j)] = glm::dvec2(1250 + (j % 3) * 50, 1300 + 50 * j);
+    }
+    ASSERT_TRUE(annotation::validate(a)) << annotation::validate(a).error().message;
+    const auto rig = build(a);
+    ASSERT_TRUE(rig) << rig.error().message;
+    ASSERT_GE(rig->background, 0);
+    const cv::Mat4b& page = rig->textures[static_cast<std::size_t>(rig->background)].rgba;
+    EXPECT_EQ(std::max(page.cols, page.rows), 2048);
+    EXPECT_NEAR(static_cast<double>(page.cols) / page.rows, 2600.0 / 3400.0, 1e-3);
+    EXPECT_EQ(rig->imageSize, size) << "the page keeps the drawing's size";
+    // The figure is inpainted out: where it stood, no figure colour is left.
+    const cv::Vec4b mid = page(page.rows / 2, page.cols / 2);
+    EXPECT_GT(mid[0], 150) << "paper, not the figure's red: " << mid;
+}
+
 TEST(RigBuild, RefusesBadDocumentsWithAReason) {
     auto a = figure();
     a.mask = cv::Mat1b();

@@ -24,6 +24,9 @@ using annotation::Annotation;
 using detail::Hierarchy;
 using Clock = std::chrono::steady_clock;
 
+// The story-mode page texture's long side at most (drawn stretched over the page).
+constexpr int kMaxBackgroundSide = 2048;
+
 double msSince(Clock::time_point t0) {
     return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
 }
@@ -920,14 +923,25 @@ private:
         }
     }
 
-    // Story mode: the drawing with the figure inpainted out, at a reduced scale for speed.
+    // Story mode: the drawing with the figure inpainted out, at most kMaxBackgroundSide px on its
+    // long side (it is drawn stretched over the page, which no screen shows larger; an 8192 px
+    // page alone filled a rig file's texture budget), the inpainting at a reduced scale for
+    // speed.
     Texture background() const {
         Texture t;
         t.origin = {0, 0};
+        const double fit = std::min(
+            1.0, kMaxBackgroundSide / static_cast<double>(std::max(a_.image.cols, a_.image.rows)));
+        cv::Mat4b page = a_.image;
+        cv::Mat1b figure = a_.mask;
+        if (fit < 1.0) {
+            cv::resize(a_.image, page, cv::Size(), fit, fit, cv::INTER_AREA);
+            cv::resize(a_.mask, figure, page.size(), 0, 0, cv::INTER_NEAREST);
+        }
         cv::Mat3b bgr;
-        cv::cvtColor(a_.image, bgr, cv::COLOR_BGRA2BGR);
+        cv::cvtColor(page, bgr, cv::COLOR_BGRA2BGR);
         const cv::Mat1b hole =
-            detail::dilatePx(a_.mask, std::max(3, static_cast<int>(0.01 * a_.mask.rows)));
+            detail::dilatePx(figure, std::max(3, static_cast<int>(0.01 * figure.rows)));
         const double holeArea = std::max(1, cv::countNonZero(hole));
         const double scale = std::min(1.0, std::sqrt(6000.0 / holeArea));
         cv::Mat3b small;
