@@ -225,6 +225,55 @@ TEST(Figure, TinyMarksAreRefused) {
     EXPECT_NE(fig.error().message.find("too small"), std::string::npos) << fig.error().message;
 }
 
+TEST(Figure, APaperMaskAtTheAnalysisResolutionIsFittedToThePage) {
+    // Page::paper has the page's proportions at a lower resolution: `ink &= paper` threw.
+    testing::FigureTruth t;
+    const cv::Mat3b page = pageWith(standard(), &t);
+    cv::Mat1b full(page.size(), std::uint8_t{0});
+    full(cv::Rect(16, 16, page.cols - 32, page.rows - 32)).setTo(255);
+    cv::Mat1b small;
+    cv::resize(full, small, {400, 500}, 0, 0, cv::INTER_NEAREST);
+    const auto a = segmentFigure(page, full);
+    const auto b = segmentFigure(page, small);
+    ASSERT_TRUE(a) << a.error().message;
+    ASSERT_TRUE(b) << b.error().message;
+    EXPECT_EQ(b->mask.size(), page.size());
+    EXPECT_GT(iou(a->mask, b->mask), 0.99);
+}
+
+TEST(Figure, APaperMaskOfOtherProportionsIsRefused) {
+    const cv::Mat3b page = pageWith(standard());
+    for (const cv::Size wrong : {cv::Size(1000, 800), cv::Size(400, 400), cv::Size(20, 40)}) {
+        const auto fig = segmentFigure(page, cv::Mat1b(wrong, std::uint8_t{255}));
+        ASSERT_FALSE(fig) << wrong;
+        EXPECT_EQ(fig.error().code, Errc::InvalidArgument) << wrong;
+        EXPECT_NE(fig.error().message.find("proportions"), std::string::npos)
+            << fig.error().message;
+    }
+}
+
+TEST(MaskOps, PaperForPage) {
+    const cv::Mat1b paper(362, 512, std::uint8_t{255});
+    // The analysis copy of a 1000 x 707 page, and the same mask for its 1414 px copy.
+    for (const cv::Size page : {cv::Size(1000, 707), cv::Size(1414, 1000), cv::Size(512, 362)}) {
+        const auto fitted = paperForPage(paper, page);
+        ASSERT_TRUE(fitted) << page << ": " << fitted.error().message;
+        EXPECT_EQ(fitted->size(), page);
+    }
+    // A page a row taller or shorter is rounding; 10% is another page.
+    EXPECT_TRUE(checkPaperFits(paper, {1000, 708}));
+    EXPECT_TRUE(checkPaperFits(paper, {1000, 706}));
+    EXPECT_FALSE(checkPaperFits(paper, {1000, 780}));
+    EXPECT_FALSE(checkPaperFits(paper, {707, 1000})) << "turned";
+    EXPECT_FALSE(checkPaperFits(paper, {0, 0}));
+    const auto none = paperForPage({}, {1000, 707});
+    ASSERT_TRUE(none);
+    EXPECT_TRUE(none->empty()) << "no mask stays no mask";
+    const auto wrong = paperForPage(paper, {700, 700});
+    ASSERT_FALSE(wrong);
+    EXPECT_EQ(wrong.error().code, Errc::InvalidArgument);
+}
+
 TEST(Quality, BlurIsMeasured) {
     const cv::Mat3b page = pageWith(standard());
     const auto fig = segmentFigure(page);

@@ -273,6 +273,43 @@ TEST(Lighting, UnevenLightAndShadowsBecomeWhitePaper) {
     EXPECT_LT(g1(200, 450), 140);
 }
 
+TEST(Lighting, APaperMaskOfTheSheetsProportionsIsFittedToThePage) {
+    // A 200 x 200 page: table (dark) on the left half, paper on the right; the paper mask is
+    // 20 x 20. The table becomes white; the paper is normalized. The mask's rows were read as if
+    // they were 200 px long (past its end from row 2 on).
+    cv::Mat3b page(200, 200, cv::Vec3b(40, 60, 90));
+    page(cv::Rect(100, 0, 100, 200)).setTo(cv::Vec3b(180, 180, 180));
+    page(cv::Rect(140, 90, 20, 20)).setTo(cv::Vec3b(40, 40, 40));  // ink on the paper
+    cv::Mat1b paper(20, 20, std::uint8_t{0});
+    paper(cv::Rect(10, 0, 10, 20)).setTo(255);
+    PaperLight light;
+    const cv::Mat3b out = normalizeLighting(page, paper, &light);
+    ASSERT_EQ(out.size(), page.size());
+    EXPECT_EQ(light.field.size(), page.size());
+    for (const cv::Point p :
+         {cv::Point(50, 0), cv::Point(50, 10), cv::Point(10, 150), cv::Point(99, 199)}) {
+        EXPECT_EQ(out(p), cv::Vec3b(255, 255, 255)) << "table at " << p;
+    }
+    EXPECT_GT(out(20, 120)[0], 240) << "paper";
+    EXPECT_LT(out(100, 150)[0], 100) << "ink";
+}
+
+TEST(Lighting, APaperMaskOfOtherProportionsGivesNothing) {
+    const cv::Mat3b page(200, 200, cv::Vec3b(180, 180, 180));
+    for (const cv::Size wrong : {cv::Size(20, 40), cv::Size(200, 100), cv::Size(1, 200)}) {
+        PaperLight light;
+        light.paperLuma = 1.0;
+        EXPECT_TRUE(normalizeLighting(page, cv::Mat1b(wrong, std::uint8_t{255}), &light).empty())
+            << wrong;
+        EXPECT_TRUE(light.field.empty()) << wrong;
+        EXPECT_EQ(light.paperLuma, 0.0) << wrong;
+        EXPECT_TRUE(estimatePaperLight(page, cv::Mat1b(wrong, std::uint8_t{255})).field.empty())
+            << wrong;
+    }
+    EXPECT_TRUE(normalizeLighting(cv::Mat3b(), cv::Mat1b(20, 20, std::uint8_t{255})).empty());
+}
+
+
 }  // namespace
 }  // namespace puppet::image
 

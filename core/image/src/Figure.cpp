@@ -1,5 +1,7 @@
 #include <algorithm>
 #include <cmath>
+#include <string>
+#include <utility>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -42,11 +44,16 @@ int countSmallLoops(const cv::Mat1b& ink, const cv::Mat1b& figure, cv::Rect box)
 
 }  // namespace
 
-Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper,
+Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& pagePaper,
                              const FigureOptions& o) {
     if (page.empty()) {
         return fail(Errc::NoFigure, "the page is empty");
     }
+    auto fitted = paperForPage(pagePaper, page.size());
+    if (!fitted) {
+        return tl::unexpected(fitted.error());
+    }
+    const cv::Mat1b paper = std::move(*fitted);
     const cv::Size size = page.size();
     const int side = std::max(size.width, size.height);
 

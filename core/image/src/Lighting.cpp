@@ -6,6 +6,7 @@
 
 #include <puppet/image/Colour.hpp>
 #include <puppet/image/Lighting.hpp>
+#include <puppet/image/MaskOps.hpp>
 
 namespace puppet::image {
 namespace {
@@ -41,7 +42,7 @@ double percentile(const cv::Mat1b& m, const cv::Mat1b& where, double q) {
 
 PaperLight estimatePaperLight(const cv::Mat3b& page, const cv::Mat1b& paper) {
     PaperLight out;
-    if (page.empty()) {
+    if (page.empty() || !checkPaperFits(paper, page.size())) {
         return out;
     }
     const double k = std::max(page.cols, page.rows) / static_cast<double>(kFieldSide);
@@ -128,7 +129,15 @@ PaperLight estimatePaperLight(const cv::Mat3b& page, const cv::Mat1b& paper) {
     return out;
 }
 
-cv::Mat3b normalizeLighting(const cv::Mat3b& page, const cv::Mat1b& paper, PaperLight* light) {
+cv::Mat3b normalizeLighting(const cv::Mat3b& page, const cv::Mat1b& pagePaper, PaperLight* light) {
+    const auto fitted = paperForPage(pagePaper, page.size());
+    if (page.empty() || !fitted) {
+        if (light) {
+            *light = {};
+        }
+        return {};
+    }
+    const cv::Mat1b& paper = *fitted;
     PaperLight l = estimatePaperLight(page, paper);
     cv::Mat3b out(page.size());
     for (int y = 0; y < page.rows; ++y) {

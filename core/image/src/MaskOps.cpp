@@ -1,3 +1,6 @@
+#include <algorithm>
+#include <cmath>
+#include <string>
 #include <vector>
 
 #include <opencv2/imgproc.hpp>
@@ -18,6 +21,44 @@ cv::Mat1b binarize(const cv::Mat& m, int threshold) {
     }
     cv::Mat1b out;
     cv::threshold(gray, out, threshold, 255, cv::THRESH_BINARY);
+    return out;
+}
+
+Status checkPaperFits(const cv::Mat1b& paper, cv::Size page) {
+    if (paper.empty() || paper.size() == page) {
+        return {};
+    }
+    const auto sizeText = [](cv::Size s) {
+        return std::to_string(s.width) + "x" + std::to_string(s.height);
+    };
+    if (page.width <= 0 || page.height <= 0) {
+        return fail(Errc::InvalidArgument,
+                    "a paper mask (" + sizeText(paper.size()) + ") for an empty page");
+    }
+    // The mask's shorter side as the page's proportions give it from its longer side: within
+    // the rounding at the mask's resolution (a pixel, and as much again for the analysis copy's
+    // rounding per axis) and at the page's (a pixel there).
+    const bool wide = page.width >= page.height;
+    const double k = (wide ? paper.cols : paper.rows) /
+                     static_cast<double>(wide ? page.width : page.height);  // mask px per page px
+    const double shortSide = k * (wide ? page.height : page.width);
+    if (std::abs((wide ? paper.rows : paper.cols) - shortSide) > 2.0 + k) {
+        return fail(Errc::InvalidArgument, "the paper mask (" + sizeText(paper.size()) +
+                                               ") does not have the page's proportions (" +
+                                               sizeText(page) + ")");
+    }
+    return {};
+}
+
+Result<cv::Mat1b> paperForPage(const cv::Mat1b& paper, cv::Size page) {
+    if (auto st = checkPaperFits(paper, page); !st) {
+        return tl::unexpected(st.error());
+    }
+    if (paper.empty() || paper.size() == page) {
+        return paper;
+    }
+    cv::Mat1b out;
+    cv::resize(paper, out, page, 0, 0, cv::INTER_NEAREST);
     return out;
 }
 

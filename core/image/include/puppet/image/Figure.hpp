@@ -47,10 +47,13 @@ struct Figure {
     bool leavesPaper = false;   // the figure runs up to the paper's edge (cut off by it?)
 };
 
-// `page`: lighting-normalized BGR; `paper` (optional): 255 where the sheet is.
-// Errors: Errc::NoFigure with a reason for people ("the page is blank", "this looks like
-// noise", "this looks like speckle", "this looks like a line", "this looks like a scribble",
-// "the marks are too small to be a figure", "this looks like a textured surface").
+// `page`: lighting-normalized BGR; `paper` (optional): 255 where the sheet is, the page's size or
+// its proportions at another resolution (Page::paper; resized as paperForPage does).
+// Errors: Errc::NoFigure with a reason for people, whose message begins "the page is empty",
+// "no paper is visible", "this looks like noise or a texture", "this looks like speckle or
+// noise", "the page is blank", "this looks like a line", "this looks like a textured surface",
+// "only small marks were found" or "this looks like a scribble"; Errc::InvalidArgument for a
+// `paper` of other proportions than the page (a caller's mistake, not the drawing's).
 Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& paper = {},
                              const FigureOptions& options = {});
 

@@ -13,10 +13,14 @@ struct PaperLight {
     double paperLuma = 0.0;  // the brightest paper's luma before normalization (0..255)
 };
 
-// `paper` (optional, 255 = paper) excludes the table and hands from the estimate.
+// `paper` (optional, 255 = paper) excludes the table and hands from the estimate: the page's
+// size or its proportions at another resolution (see paperForPage). An empty page, or a `paper`
+// of other proportions, gives an empty field and paperLuma 0.
 PaperLight estimatePaperLight(const cv::Mat3b& page, const cv::Mat1b& paper = {});
 
 // page * 255 / field, per channel, saturated. `paper`: as above; outside it the result is white.
+// An empty page, or a `paper` of other proportions, gives an empty image (and an empty `light`):
+// paperForPage tells why.
 cv::Mat3b normalizeLighting(const cv::Mat3b& page, const cv::Mat1b& paper = {},
                             PaperLight* light = nullptr);
 
