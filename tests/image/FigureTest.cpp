@@ -225,6 +225,49 @@ TEST(Figure, TinyMarksAreRefused) {
     EXPECT_NE(fig.error().message.find("too small"), std::string::npos) << fig.error().message;
 }
 
+TEST(Figure, AStrongGrainOnAnOutlinedSheetIsATexturedSurface) {
+    // A photo under heavy sensor noise (sigma 40 grey levels at twice the working scale, 20
+    // after it is shrunk): the marks join into one mark over the whole sheet. An outlined
+    // sheet's paper leaves out its rim, so that mark never reached the frame's edges and was
+    // taken as the figure.
+    cv::Mat3b photo = blankPage({1600, 2000});
+    FigureSpec f = standard();
+    f.top *= 2;
+    f.height *= 2;
+    f.stroke *= 2;
+    drawFigure(photo, f);
+    cv::Mat noise(photo.size(), CV_16SC3), noisy;
+    cv::randn(noise, cv::Scalar::all(0), cv::Scalar::all(40));
+    photo.convertTo(noisy, CV_16SC3);
+    noisy += noise;
+    noisy.convertTo(photo, CV_8UC3);
+    cv::Mat3b page;
+    cv::resize(photo, page, {800, 1000}, 0, 0, cv::INTER_AREA);
+    cv::Mat1b paper(page.size(), std::uint8_t{0});
+    const int rim = 10;  // 1% of the longer side, as findPage leaves out
+    paper(cv::Rect(rim, rim, page.cols - 2 * rim, page.rows - 2 * rim)).setTo(255);
+    const auto fig = segmentFigure(page, paper);
+    ASSERT_FALSE(fig) << "box " << fig->box << ", " << fig->marks << " marks";
+    EXPECT_EQ(fig.error().code, Errc::NoFigure);
+    EXPECT_NE(fig.error().message.find("textured surface"), std::string::npos)
+        << fig.error().message;
+}
+
+TEST(Figure, AFigureFillingMostOfAnOutlinedSheetIsStillAFigure) {
+    // The guard above is about the whole sheet: a large coloured-in figure is not refused.
+    cv::Mat3b page = blankPage({800, 1000});
+    FigureSpec f = standard();
+    f.top = {400, 30};
+    f.height = 940;
+    f.filled = true;
+    testing::FigureTruth t = drawFigure(page, f);
+    cv::Mat1b paper(page.size(), std::uint8_t{0});
+    paper(cv::Rect(10, 10, page.cols - 20, page.rows - 20)).setTo(255);
+    const auto fig = segmentFigure(page, paper);
+    ASSERT_TRUE(fig) << fig.error().message;
+    EXPECT_GT(iou(fig->mask, t.mask), 0.85);
+}
+
 TEST(Figure, APaperMaskAtTheAnalysisResolutionIsFittedToThePage) {
     // Page::paper has the page's proportions at a lower resolution: `ink &= paper` threw.
     testing::FigureTruth t;

@@ -219,9 +219,15 @@ Result<Figure> segmentFigure(const cv::Mat3b& page, const cv::Mat1b& pagePaper,
         fig.inkAround =
             aroundPixels ? cv::countNonZero(eval(ink & around)) / static_cast<double>(aroundPixels)
                          : 0.0;
+        // The edges of the paper it reaches: the paper's box, which an outlined or template
+        // sheet's rim keeps inside the frame (ink is only found on the paper, so against the
+        // frame a page-wide mark never reached an edge there).
         const cv::Rect& b = fig.box;
-        const int edges = (b.x <= 1) + (b.y <= 1) + (b.x + b.width >= size.width - 1) +
-                          (b.y + b.height >= size.height - 1);
+        const cv::Rect pb = valid.empty() ? cv::Rect({0, 0}, size) : cv::boundingRect(valid);
+        const int reach = 1 + side / 100;
+        const int edges = (b.x <= pb.x + reach) + (b.y <= pb.y + reach) +
+                          (b.x + b.width >= pb.x + pb.width - reach) +
+                          (b.y + b.height >= pb.y + pb.height - reach);
         const double cover = cv::countNonZero(valid.empty() ? mask : eval(mask & valid)) /
                              static_cast<double>(paperPixels);
         if (edges >= 3 && cover > o.maxPaperCover) {

@@ -29,8 +29,10 @@ struct FigureOptions {
     double maxSpeckFraction = 0.5;     // more of the ink in specks than this: noise
     int speckAreaPx = 6;               // an ink piece this small (raw threshold) is a speck
     // The surface itself (grey card, a textured table, noise), not a drawing on it: a "figure"
-    // covering this much of the paper and reaching three of its edges, or this much ink on the
-    // paper around the figure (real pages: at most 0.13, on photos of drawings with shading).
+    // covering this much of the paper and reaching three of the paper's edges (its bounding
+    // box's, within 1% of the side: inside the frame on an outlined or template sheet), or this
+    // much ink on the paper around the figure (real pages: at most 0.13, on photos of drawings
+    // with shading).
     double maxPaperCover = 0.9;
     double maxInkAround = 0.2;
 };
