@@ -1,3 +1,3 @@
 puppet_test(image_tests LABEL unit
-  SOURCES ReadTest.cpp PageTest.cpp FigureTest.cpp
+  SOURCES ReadTest.cpp PngTransparencyTest.cpp PageTest.cpp FigureTest.cpp
   DEPS puppet::image)

@@ -1,7 +1,8 @@
 #pragma once
 
 // Reading a photo or scan from a file: EXIF orientation applied (a phone photo taken upright
-// reads upright), transparency composited onto white paper, safety limits on size.
+// reads upright), transparency composited onto white paper (a PNG's alpha channel, or its tRNS
+// chunk: palette and RGB images with transparent entries), safety limits on size.
 
 #include <cstdint>
 #include <filesystem>
