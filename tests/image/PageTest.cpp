@@ -194,6 +194,10 @@ TEST_P(TemplateSheet, MarkersGiveExactRegistration) {
     EXPECT_EQ(
         paper(static_cast<int>((c[0].y + 10) * kPage), static_cast<int>((c[0].x + 10) * kPage)), 0);
     EXPECT_EQ(paper(paper.rows / 2, paper.cols / 2), 255);
+    // The paper mask is at the analysis resolution, as for an outlined sheet (it was the page's
+    // full size, which the markers' size alone decides).
+    EXPECT_LE(std::max(found->paper.cols, found->paper.rows), PageOptions{}.analysisSide);
+    EXPECT_TRUE(checkPaperFits(found->paper, found->size)) << found->paper.size();
 }
 
 TEST(Page, ATemplateCutByTheFrameIsPaperOnlyWhereThePhotoSawIt) {
@@ -236,6 +240,76 @@ TEST(Page, ATemplateCutByTheFrameIsPaperOnlyWhereThePhotoSawIt) {
     ASSERT_GT(seenOutside, 100) << "the test's sheet must run out of the photo";
     EXPECT_EQ(paperOutside, 0) << "paper where the photo saw nothing";
     EXPECT_GT(paperInside, 1000);
+}
+
+// A4 markers 0, 1 and 3 (TL, TR, BL) of `side` px, their corners `gap` px apart, on white.
+cv::Mat3b markersOnly(int side, int gap, cv::Size size) {
+    cv::Mat1b photo(size, std::uint8_t{255});
+    const TemplateLayout layout;
+    const std::array<cv::Point, 3> at = {cv::Point(40, 40), cv::Point(40 + side + gap, 40),
+                                         cv::Point(40, 40 + side + gap)};
+    const std::array<int, 3> which = {0, 1, 3};
+    for (std::size_t i = 0; i < 3; ++i) {
+        const cv::Mat1b cells = markerCells(layout.ids[static_cast<std::size_t>(which[i])]);
+        cv::Mat1b big;
+        cv::resize(cells, big, {side, side}, 0, 0, cv::INTER_NEAREST);
+        cv::bitwise_not(big, photo(cv::Rect(at[i], cv::Size(side, side))));
+    }
+    cv::Mat3b out;
+    cv::cvtColor(photo, out, cv::COLOR_GRAY2BGR);
+    drawFigure(out, FigureSpec{{size.width * 0.75, size.height * 0.55}, size.height * 0.4});
+    return out;
+}
+
+TEST(Page, MarkersTooBigForTheirSpacingAreNotATemplate) {
+    // Three markers of 480 px, 100 px apart: their size says 24 px per mm, a 5040 x 7128 page
+    // (and its paper mask) from a 1200 px photo; their spacing says under 4 px per mm. A
+    // 7900 px photo made it 1.4 gigapixels, 3 GB and 44 s.
+    if (!haveTemplateSupport()) {
+        GTEST_SKIP() << "built without OpenCV aruco";
+    }
+    const cv::Mat3b photo = markersOnly(480, 100, {1200, 1200});
+    const auto t = findTemplate(photo);
+    EXPECT_FALSE(t) << "registered as a " << t->size << " page";
+    const auto page = findPage(photo);
+    if (page) {
+        EXPECT_NE(page->kind, PageKind::Template);
+        EXPECT_LE(std::max(page->size.width, page->size.height),
+                  std::hypot(photo.cols, photo.rows));
+    }
+}
+
+TEST(Page, AStronglyTiltedTemplateIsStillRegistered) {
+    // The spacing check follows the perspective: the sheet's far end looks half as wide as its
+    // near end.
+    if (!haveTemplateSupport()) {
+        GTEST_SKIP() << "built without OpenCV aruco";
+    }
+    const TemplateLayout layout;
+    cv::Mat1b sheet = renderTemplate(layout, 100.0);
+    cv::Mat3b page;
+    cv::cvtColor(sheet, page, cv::COLOR_GRAY2BGR);
+    drawFigure(page, FigureSpec{{413, 250}, 700});
+    PhotoSpec s;
+    s.corners = {cv::Point2f(560, 120), cv::Point2f(1040, 120), cv::Point2f(1400, 1180),
+                 cv::Point2f(200, 1180)};
+    s.size = {1600, 1250};
+    s.shadow = false;
+    cv::Matx33d truth;
+    const cv::Mat3b photo = renderPhoto(page, s, &truth);
+    const auto found = findTemplate(photo);
+    ASSERT_TRUE(found);
+    EXPECT_EQ(found->kind, PageKind::Template);
+    const double kPage = found->size.width / layout.pageWidthMm;
+    const double pxPerMm = sheet.cols / layout.pageWidthMm;
+    for (const cv::Point2d mm : {cv::Point2d(0, 0), cv::Point2d(layout.pageWidthMm, 0),
+                                 cv::Point2d(layout.pageWidthMm / 2, layout.pageHeightMm / 2)}) {
+        const cv::Vec3d a = truth * cv::Vec3d(mm.x * pxPerMm, mm.y * pxPerMm, 1.0);
+        const cv::Vec3d b = found->pageToImage * cv::Vec3d(mm.x * kPage, mm.y * kPage, 1.0);
+        EXPECT_LT(std::hypot(a[0] / a[2] - b[0] / b[2], a[1] / a[2] - b[1] / b[2]), 3.0)
+            << "at " << mm;
+    }
+    EXPECT_LE(std::max(found->size.width, found->size.height), std::hypot(photo.cols, photo.rows));
 }
 
 INSTANTIATE_TEST_SUITE_P(Page, TemplateSheet, ::testing::Values(a4Layout(), letterLayout()),
@@ -308,7 +382,6 @@ TEST(Lighting, APaperMaskOfOtherProportionsGivesNothing) {
     }
     EXPECT_TRUE(normalizeLighting(cv::Mat3b(), cv::Mat1b(20, 20, std::uint8_t{255})).empty());
 }
-
 
 }  // namespace
 }  // namespace puppet::image

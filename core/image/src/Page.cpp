@@ -351,7 +351,7 @@ Result<Page> findPage(const cv::Mat3b& image, const Preview& preview, const Page
     }
 #ifdef PUPPET_HAVE_ARUCO
     if (options.useTemplate) {
-        if (auto t = findTemplate(image, preview.image, preview.scale)) {
+        if (auto t = findTemplate(image, preview.image, preview.scale, options.analysisSide)) {
             return *t;
         }
     }

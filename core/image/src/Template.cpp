@@ -4,6 +4,7 @@
 
 #include <opencv2/imgproc.hpp>
 
+#include <puppet/image/Read.hpp>
 #include <puppet/image/Template.hpp>
 #ifdef PUPPET_HAVE_ARUCO
 #include <opencv2/aruco.hpp>
@@ -123,8 +124,12 @@ double previewScaleOf(const cv::Mat3b& image, cv::Mat3b& small) {
     return 1.0 / k;
 }
 
+// Marker centres may lie this far (a fraction of their distance) from where the markers' own
+// size and orientation put them.
+constexpr double kMaxSpacingError = 0.25;
+
 std::optional<Page> registerSheet(const cv::Mat3b& image, const Markers& markers,
-                                  double previewScale, const TemplateLayout& layout);
+                                  double previewScale, const TemplateLayout& layout, int paperSide);
 
 }  // namespace
 
@@ -141,13 +146,13 @@ std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& l
 }
 
 std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
-                                 double previewScale, const TemplateLayout& layout) {
+                                 double previewScale, const TemplateLayout& layout, int paperSide) {
     const auto markers = detect(preview);
-    return markers ? registerSheet(image, *markers, previewScale, layout) : std::nullopt;
+    return markers ? registerSheet(image, *markers, previewScale, layout, paperSide) : std::nullopt;
 }
 
 std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
-                                 double previewScale) {
+                                 double previewScale, int paperSide) {
     const auto markers = detect(preview);
     if (!markers) {
         return std::nullopt;
@@ -164,13 +169,14 @@ std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& previe
             best = l;
         }
     }
-    return best ? registerSheet(image, *markers, previewScale, *best) : std::nullopt;
+    return best ? registerSheet(image, *markers, previewScale, *best, paperSide) : std::nullopt;
 }
 
 namespace {
 
 std::optional<Page> registerSheet(const cv::Mat3b& image, const Markers& markers,
-                                  double previewScale, const TemplateLayout& layout) {
+                                  double previewScale, const TemplateLayout& layout,
+                                  int paperSide) {
     const double k = 1.0 / previewScale;  // input px per preview px
     const auto& ids = markers.ids;
     const auto& corners = markers.corners;
@@ -218,17 +224,48 @@ std::optional<Page> registerSheet(const cv::Mat3b& image, const Markers& markers
             p = one[0] + cv::Point2f(static_cast<float>(r.x), static_cast<float>(r.y));
         }
     }
-    // Page px per mm from the markers' size in the photo (keeps the photo's resolution).
+    // Each marker's local scale (photo px per sheet mm along the sheet's x and y, from its
+    // sides) and its centre. The markers' spacing must agree with their size: three large
+    // markers close together (cut out, a close-up, a crafted image) otherwise gave a page many
+    // times the photo, gigapixels. Between two markers the photo's scale changes with the
+    // perspective; the mean of the two ends follows it within a few percent for a sheet whose
+    // far end looks half as large as its near end.
+    const double side = layout.markerMm;
+    std::vector<cv::Point2d> centre, centreMm, ex, ey;
     double sidePx = 0.0;
-    for (std::size_t i = 0; i < img.size(); i += 4) {
-        for (int c = 0; c < 4; ++c) {
-            const auto d = img[i + static_cast<std::size_t>(c)] -
-                           img[i + static_cast<std::size_t>((c + 1) % 4)];
-            sidePx += std::hypot(d.x, d.y);
+    for (std::size_t g = 0; g < img.size(); g += 4) {
+        const auto at = [&](std::size_t c) {
+            return cv::Point2d(img[g + c]);
+        };
+        const auto atMm = [&](std::size_t c) {
+            return cv::Point2d(mm[g + c]);
+        };
+        centre.push_back((at(0) + at(1) + at(2) + at(3)) / 4.0);
+        centreMm.push_back((atMm(0) + atMm(1) + atMm(2) + atMm(3)) / 4.0);
+        ex.push_back((at(1) - at(0) + at(2) - at(3)) / (2.0 * side));
+        ey.push_back((at(3) - at(0) + at(2) - at(1)) / (2.0 * side));
+        for (std::size_t c = 0; c < 4; ++c) {
+            sidePx += cv::norm(at(c) - at((c + 1) % 4));
         }
     }
+    for (std::size_t a = 0; a < centre.size(); ++a) {
+        for (std::size_t b = a + 1; b < centre.size(); ++b) {
+            const cv::Point2d d = centreMm[b] - centreMm[a];
+            const cv::Point2d expected =
+                (ex[a] + ex[b]) * (d.x / 2.0) + (ey[a] + ey[b]) * (d.y / 2.0);
+            if (cv::norm(centre[b] - centre[a] - expected) >
+                kMaxSpacingError * cv::norm(expected)) {
+                return std::nullopt;
+            }
+        }
+    }
+    // Page px per mm from the markers' size in the photo (keeps the photo's resolution), at
+    // most the photo's diagonal on the page's longer side.
     sidePx /= static_cast<double>(img.size());
-    const double pxPerMm = sidePx / layout.markerMm;
+    const double longMm = std::max(layout.pageWidthMm, layout.pageHeightMm);
+    const double maxLongPx =
+        std::min(std::hypot(image.cols, image.rows), static_cast<double>(kMaxInputSide));
+    const double pxPerMm = std::min(sidePx / side, maxLongPx / longMm);
     std::vector<cv::Point2f> pagePx;
     for (const auto& q : mm) {
         pagePx.emplace_back(static_cast<float>(q.x * pxPerMm), static_cast<float>(q.y * pxPerMm));
@@ -252,26 +289,40 @@ std::optional<Page> registerSheet(const cv::Mat3b& image, const Markers& markers
         const auto& c = page.corners[static_cast<std::size_t>(i)];
         page.cutOff = page.cutOff || c.x < 0 || c.y < 0 || c.x > image.cols || c.y > image.rows;
     }
-    // Paper: the sheet less the markers (with a 2 mm halo) and a 1% rim.
-    page.paper = cv::Mat1b(page.size, std::uint8_t{0});
-    const int rim = std::max(2, std::max(page.size.width, page.size.height) / 100);
-    cv::rectangle(page.paper,
-                  cv::Rect(rim, rim, page.size.width - 2 * rim, page.size.height - 2 * rim), 255,
+    // Paper: the sheet less the markers (with a 2 mm halo) and a 1% rim, at the analysis
+    // resolution (at most paperSide px on the longer side, as for an outlined sheet).
+    const double ps =
+        std::min(1.0, paperSide / static_cast<double>(std::max(page.size.width, page.size.height)));
+    const cv::Size psz(std::max(1, static_cast<int>(std::lround(page.size.width * ps))),
+                       std::max(1, static_cast<int>(std::lround(page.size.height * ps))));
+    const double paperPerMm = pxPerMm * ps;  // paper px per mm
+    page.paper = cv::Mat1b(psz, std::uint8_t{0});
+    const int rim = std::max(2, std::max(psz.width, psz.height) / 100);
+    cv::rectangle(page.paper, cv::Rect(rim, rim, psz.width - 2 * rim, psz.height - 2 * rim), 255,
                   cv::FILLED);
     for (int i = 0; i < 4; ++i) {
         const auto c = layout.markerCornersMm(i);
-        const cv::Point p0(static_cast<int>((c[0].x - 2) * pxPerMm),
-                           static_cast<int>((c[0].y - 2) * pxPerMm));
-        const cv::Point p1(static_cast<int>((c[2].x + 2) * pxPerMm),
-                           static_cast<int>((c[2].y + 2) * pxPerMm));
+        const cv::Point p0(static_cast<int>((c[0].x - 2) * paperPerMm),
+                           static_cast<int>((c[0].y - 2) * paperPerMm));
+        const cv::Point p1(static_cast<int>(std::ceil((c[2].x + 2) * paperPerMm)),
+                           static_cast<int>(std::ceil((c[2].y + 2) * paperPerMm)));
         cv::rectangle(page.paper, cv::Rect(p0, p1), 0, cv::FILLED);
     }
     if (page.cutOff) {
         // Only what the photo saw is paper: the rectified page repeats the photo's edge beyond
-        // it, and a stroke crossing the edge became a streak to the sheet's side.
+        // it, and a stroke crossing the edge became a streak to the sheet's side. The photo's
+        // frame is warped from a copy of at most 1024 px (its edge is eroded by the rim anyway).
+        const double fk = std::min(1.0, 1024.0 / std::max(image.cols, image.rows));
+        const cv::Size fsz(std::max(1, static_cast<int>(std::lround(image.cols * fk))),
+                           std::max(1, static_cast<int>(std::lround(image.rows * fk))));
+        // paper px -> page px -> photo px -> frame px
+        const cv::Matx33d toPage(page.size.width / static_cast<double>(psz.width), 0, 0, 0,
+                                 page.size.height / static_cast<double>(psz.height), 0, 0, 0, 1);
+        const cv::Matx33d toFrame(fsz.width / static_cast<double>(image.cols), 0, 0, 0,
+                                  fsz.height / static_cast<double>(image.rows), 0, 0, 0, 1);
         cv::Mat1b inPhoto;
-        cv::Mat1b frame(image.size(), std::uint8_t{255});
-        cv::warpPerspective(frame, inPhoto, cv::Mat(page.pageToImage), page.size,
+        const cv::Mat1b frame(fsz, std::uint8_t{255});
+        cv::warpPerspective(frame, inPhoto, cv::Mat(toFrame * page.pageToImage * toPage), psz,
                             cv::INTER_NEAREST | cv::WARP_INVERSE_MAP, cv::BORDER_CONSTANT, 0);
         cv::erode(inPhoto, inPhoto, cv::Mat(), {-1, -1}, rim);
         page.paper &= inPhoto;
@@ -298,11 +349,11 @@ std::optional<Page> findTemplate(const cv::Mat3b&) {
 std::optional<Page> findTemplate(const cv::Mat3b&, const TemplateLayout&) {
     return std::nullopt;
 }
-std::optional<Page> findTemplate(const cv::Mat3b&, const cv::Mat3b&, double) {
+std::optional<Page> findTemplate(const cv::Mat3b&, const cv::Mat3b&, double, int) {
     return std::nullopt;
 }
-std::optional<Page> findTemplate(const cv::Mat3b&, const cv::Mat3b&, double,
-                                 const TemplateLayout&) {
+std::optional<Page> findTemplate(const cv::Mat3b&, const cv::Mat3b&, double, const TemplateLayout&,
+                                 int) {
     return std::nullopt;
 }
 

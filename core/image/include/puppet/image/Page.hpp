@@ -25,12 +25,16 @@ struct Page {
     PageKind kind = PageKind::Cropped;
     // Corners TL, TR, BR, BL in input image px (for Cropped: the paper region's bounding box).
     std::array<cv::Point2d, 4> corners{};
-    cv::Size size;  // the rectified page, px (about the input's resolution on the page)
+    // The rectified page, px: about the input's resolution on the page (a template's page at
+    // most the input's diagonal on its longer side).
+    cv::Size size;
     // Homography: rectified page px -> input image px.
     cv::Matx33d pageToImage = cv::Matx33d::eye();
     // Where the paper is on the rectified page (255 = paper, including the ink on it; the table,
-    // hands and the frame outside the sheet are 0), at a lower resolution than `size` with the
-    // same proportions: resize it to the page image you use.
+    // hands and the frame outside the sheet are 0), at the analysis resolution, for every kind:
+    // at most PageOptions::analysisSide px on its longer side (less than `size` unless the page
+    // is that small), with the page's proportions up to rounding. Resize it to the page image
+    // you use (paperForPage in MaskOps.hpp).
     cv::Mat1b paper;
     bool cutOff = false;  // the sheet touches the frame edge (part of it may be missing)
 };

@@ -42,15 +42,19 @@ TemplateLayout a4Layout();
 TemplateLayout letterLayout();
 
 // The page registered by at least three of the four markers of whichever known sheet is in
-// the photo (or of `layout` only), or nothing. The rectified page has the sheet's proportions
-// at about the photo's resolution; `paper` excludes the markers.
+// the photo (or of `layout` only), or nothing; also nothing when the markers' spacing does not
+// agree with their size (within 25%: not a sheet of ours, or cut-out markers). The rectified
+// page has the sheet's proportions at about the photo's resolution (from the markers' size),
+// at most the photo's diagonal (and kMaxInputSide) on its longer side; `paper` excludes the
+// markers and is at most `paperSide` px on its longer side (see Page::paper).
 std::optional<Page> findTemplate(const cv::Mat3b& image);
 std::optional<Page> findTemplate(const cv::Mat3b& image, const TemplateLayout& layout);
 // The same, detecting on `preview` (image scaled by `previewScale` <= 1) and refining the
 // corners on `image`.
 std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
-                                 double previewScale);
+                                 double previewScale, int paperSide = PageOptions{}.analysisSide);
 std::optional<Page> findTemplate(const cv::Mat3b& image, const cv::Mat3b& preview,
-                                 double previewScale, const TemplateLayout& layout);
+                                 double previewScale, const TemplateLayout& layout,
+                                 int paperSide = PageOptions{}.analysisSide);
 
 }  // namespace puppet::image
