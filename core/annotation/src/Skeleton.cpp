@@ -554,7 +554,7 @@ cv::Mat1b figureAtWorkScale(const cv::Mat1b& scaled, bool anyCover, int limbLong
     if (anyCover) {
         cv::threshold(scaled, covered, 0, 255, cv::THRESH_BINARY);
     }
-    const cv::Mat1b lost = covered & ~out;
+    const cv::Mat1b lost = image::eval(covered & ~out);
     cv::dilate(out, near, kernel);
     cv::Mat1i pieces;
     cv::Mat stats, centroids;
@@ -1055,11 +1055,12 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
             if (!win.empty()) {
                 cv::findNonZero(mask(win), near);
             }
-            double best = std::numeric_limits<double>::max();
+            const glm::dvec2 from = m;
+            double nearest = std::numeric_limits<double>::max();
             for (const cv::Point& q : near) {
-                const double d = std::hypot(q.x + win.x - m.x, q.y + win.y - m.y);
-                if (d < best) {
-                    best = d;
+                const double d = std::hypot(q.x + win.x - from.x, q.y + win.y - from.y);
+                if (d < nearest) {
+                    nearest = d;
                     m = glm::dvec2(q.x + win.x, q.y + win.y);
                 }
             }
