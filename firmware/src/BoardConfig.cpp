@@ -139,13 +139,6 @@ private:
     std::vector<std::string>& warnings_;
 };
 
-#define PUPPET_TRY(expr)                        \
-    do {                                        \
-        if (auto st_ = (expr); !st_) {          \
-            return tl::unexpected(st_.error()); \
-        }                                       \
-    } while (false)
-
 Status checkRotation(int degrees, const std::string& key) {
     if (degrees != 0 && degrees != 90 && degrees != 180 && degrees != 270) {
         return fail(Errc::ParseError, "board.json: " + key + ": " + std::to_string(degrees) +

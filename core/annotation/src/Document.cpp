@@ -268,27 +268,20 @@ Result<cv::Mat4b> readTexture(const std::string& f, const Where& w, const ImageR
     return out;
 }
 
-#define PUPPET_TRY(var, expr)                  \
-    auto var##R = (expr);                      \
-    if (!var##R) {                             \
-        return tl::unexpected(var##R.error()); \
-    }                                          \
-    auto& var = *var##R
-
 Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
     const Where top{};
     if (!doc.is_object()) {
         return fail(Errc::ParseError,
                     std::string("the document must be a JSON object, found ") + typeName(doc));
     }
-    PUPPET_TRY(format, member(doc, top, "format", true));
-    PUPPET_TRY(formatName, string(*format, top / "format", 64));
+    PUPPET_TRY_ASSIGN(format, member(doc, top, "format", true));
+    PUPPET_TRY_ASSIGN(formatName, string(*format, top / "format", 64));
     if (formatName != kFormatName) {
         return bad(top / "format",
                    "'" + formatName + "' is not '" + std::string(kFormatName) + "'");
     }
-    PUPPET_TRY(version, member(doc, top, "version", true));
-    PUPPET_TRY(ver, integer(*version, top / "version", 0, 1 << 30));
+    PUPPET_TRY_ASSIGN(version, member(doc, top, "version", true));
+    PUPPET_TRY_ASSIGN(ver, integer(*version, top / "version", 0, 1 << 30));
     if (ver > kFormatVersion) {
         return fail(Errc::Unsupported, "version " + std::to_string(ver) +
                                            " is newer than this program reads (" +
@@ -299,11 +292,11 @@ Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
     }
 
     Annotation a;
-    PUPPET_TRY(sizeV, member(doc, top, "size", true));
-    PUPPET_TRY(size, size2(*sizeV, top / "size", kMaxImageSide));
-    PUPPET_TRY(texV, member(doc, top, "texture", true));
-    PUPPET_TRY(texFile, string(*texV, top / "texture", 255));
-    PUPPET_TRY(tex, readTexture(texFile, top / "texture", read));
+    PUPPET_TRY_ASSIGN(sizeV, member(doc, top, "size", true));
+    PUPPET_TRY_ASSIGN(size, size2(*sizeV, top / "size", kMaxImageSide));
+    PUPPET_TRY_ASSIGN(texV, member(doc, top, "texture", true));
+    PUPPET_TRY_ASSIGN(texFile, string(*texV, top / "texture", 255));
+    PUPPET_TRY_ASSIGN(tex, readTexture(texFile, top / "texture", read));
     if (tex.size() != size) {
         return fail(Errc::Corrupt, "texture: '" + texFile + "' is " + std::to_string(tex.cols) +
                                        "x" + std::to_string(tex.rows) + ", size says " +
@@ -311,12 +304,12 @@ Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
                                        std::to_string(size.height));
     }
     a.image = tex;
-    PUPPET_TRY(maskV, member(doc, top, "mask", true));
-    PUPPET_TRY(mask, readMask(*maskV, top / "mask", read));
+    PUPPET_TRY_ASSIGN(maskV, member(doc, top, "mask", true));
+    PUPPET_TRY_ASSIGN(mask, readMask(*maskV, top / "mask", read));
     a.mask = mask;
 
     // joints: exactly the 16, each once, any order.
-    PUPPET_TRY(jointsV, member(doc, top, "joints", true));
+    PUPPET_TRY_ASSIGN(jointsV, member(doc, top, "joints", true));
     const Where jw = top / "joints";
     if (!jointsV->is_array()) {
         return bad(jw, "expected an array of {name, x, y}");
@@ -332,8 +325,8 @@ Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
         if (!jv.is_object()) {
             return bad(w, "expected an object {name, x, y}");
         }
-        PUPPET_TRY(nv, member(jv, w, "name", true));
-        PUPPET_TRY(n, string(*nv, w / "name", 64));
+        PUPPET_TRY_ASSIGN(nv, member(jv, w, "name", true));
+        PUPPET_TRY_ASSIGN(n, string(*nv, w / "name", 64));
         const auto joint = jointFromName(n);
         if (!joint) {
             return bad(w / "name", "'" + n + "' is not one of the 16 joints");
@@ -343,15 +336,15 @@ Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
             return bad(w / "name", "joint '" + n + "' appears twice");
         }
         seen[ji] = true;
-        PUPPET_TRY(xv, member(jv, w, "x", true));
-        PUPPET_TRY(x, number(*xv, w / "x"));
-        PUPPET_TRY(yv, member(jv, w, "y", true));
-        PUPPET_TRY(y, number(*yv, w / "y"));
+        PUPPET_TRY_ASSIGN(xv, member(jv, w, "x", true));
+        PUPPET_TRY_ASSIGN(x, number(*xv, w / "x"));
+        PUPPET_TRY_ASSIGN(yv, member(jv, w, "y", true));
+        PUPPET_TRY_ASSIGN(y, number(*yv, w / "y"));
         a.joints[ji] = {x, y};
     }
 
     // segments
-    PUPPET_TRY(segsV, member(doc, top, "segments", false));
+    PUPPET_TRY_ASSIGN(segsV, member(doc, top, "segments", false));
     if (segsV) {
         const Where sw = top / "segments";
         if (!segsV->is_array()) {
@@ -367,56 +360,56 @@ Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
                 return bad(w, "expected an object");
             }
             Segment s;
-            PUPPET_TRY(idV, member(sv, w, "id", true));
-            PUPPET_TRY(id, integer(*idV, w / "id", 0, 1 << 20));
+            PUPPET_TRY_ASSIGN(idV, member(sv, w, "id", true));
+            PUPPET_TRY_ASSIGN(id, integer(*idV, w / "id", 0, 1 << 20));
             s.id = id;
-            PUPPET_TRY(parV, member(sv, w, "parent", true));
-            PUPPET_TRY(par, integer(*parV, w / "parent", -1, 1 << 20));
+            PUPPET_TRY_ASSIGN(parV, member(sv, w, "parent", true));
+            PUPPET_TRY_ASSIGN(par, integer(*parV, w / "parent", -1, 1 << 20));
             s.parent = par;
-            PUPPET_TRY(dirV, member(sv, w, "dir", true));
-            PUPPET_TRY(dir, direction(*dirV, w / "dir"));
+            PUPPET_TRY_ASSIGN(dirV, member(sv, w, "dir", true));
+            PUPPET_TRY_ASSIGN(dir, direction(*dirV, w / "dir"));
             s.dir = dir;
-            PUPPET_TRY(lv, member(sv, w, "label", false));
+            PUPPET_TRY_ASSIGN(lv, member(sv, w, "label", false));
             if (lv) {
-                PUPPET_TRY(label, string(*lv, w / "label", kMaxLabelLength));
+                PUPPET_TRY_ASSIGN(label, string(*lv, w / "label", kMaxLabelLength));
                 s.label = label;
             }
-            PUPPET_TRY(axV, member(sv, w, "mirror_axis_x", false));
+            PUPPET_TRY_ASSIGN(axV, member(sv, w, "mirror_axis_x", false));
             if (axV && !axV->is_null()) {
-                PUPPET_TRY(ax, number(*axV, w / "mirror_axis_x"));
+                PUPPET_TRY_ASSIGN(ax, number(*axV, w / "mirror_axis_x"));
                 s.mirrorAxisX = ax;
             }
-            PUPPET_TRY(mV, member(sv, w, "mask", true));
-            PUPPET_TRY(m, readMask(*mV, w / "mask", read));
+            PUPPET_TRY_ASSIGN(mV, member(sv, w, "mask", true));
+            PUPPET_TRY_ASSIGN(m, readMask(*mV, w / "mask", read));
             s.mask = m;
             a.segments.push_back(std::move(s));
         }
     }
 
     // feet
-    PUPPET_TRY(feetV, member(doc, top, "feet", true));
+    PUPPET_TRY_ASSIGN(feetV, member(doc, top, "feet", true));
     const Where fw = top / "feet";
     if (!feetV->is_object()) {
         return bad(fw, "expected {left, right}");
     }
     for (const char* side : {"left", "right"}) {
-        PUPPET_TRY(fv, member(*feetV, fw, side, true));
+        PUPPET_TRY_ASSIGN(fv, member(*feetV, fw, side, true));
         const Where w = fw / side;
         if (!fv->is_object()) {
             return bad(w, "expected {present, dir}");
         }
         Foot f;
-        PUPPET_TRY(pv, member(*fv, w, "present", true));
-        PUPPET_TRY(present, boolean(*pv, w / "present"));
+        PUPPET_TRY_ASSIGN(pv, member(*fv, w, "present", true));
+        PUPPET_TRY_ASSIGN(present, boolean(*pv, w / "present"));
         f.present = present;
-        PUPPET_TRY(dv, member(*fv, w, "dir", true));
-        PUPPET_TRY(dir, direction(*dv, w / "dir"));
+        PUPPET_TRY_ASSIGN(dv, member(*fv, w, "dir", true));
+        PUPPET_TRY_ASSIGN(dir, direction(*dv, w / "dir"));
         f.dir = dir;
         (std::string_view(side) == "left" ? a.leftFoot : a.rightFoot) = f;
     }
 
     // parts
-    PUPPET_TRY(partsV, member(doc, top, "parts", false));
+    PUPPET_TRY_ASSIGN(partsV, member(doc, top, "parts", false));
     if (partsV) {
         const Where pw = top / "parts";
         if (!partsV->is_array()) {
@@ -432,45 +425,45 @@ Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
                 return bad(w, "expected an object");
             }
             Part p;
-            PUPPET_TRY(idV, member(pv, w, "id", true));
-            PUPPET_TRY(id, integer(*idV, w / "id", 0, 1 << 20));
+            PUPPET_TRY_ASSIGN(idV, member(pv, w, "id", true));
+            PUPPET_TRY_ASSIGN(id, integer(*idV, w / "id", 0, 1 << 20));
             p.id = id;
-            PUPPET_TRY(parV, member(pv, w, "parent", true));
-            PUPPET_TRY(par, integer(*parV, w / "parent", -1, 1 << 20));
+            PUPPET_TRY_ASSIGN(parV, member(pv, w, "parent", true));
+            PUPPET_TRY_ASSIGN(par, integer(*parV, w / "parent", -1, 1 << 20));
             p.parent = par;
-            PUPPET_TRY(pkV, member(pv, w, "parent_kind", true));
-            PUPPET_TRY(pk, parentKindFrom(*pkV, w / "parent_kind"));
+            PUPPET_TRY_ASSIGN(pkV, member(pv, w, "parent_kind", true));
+            PUPPET_TRY_ASSIGN(pk, parentKindFrom(*pkV, w / "parent_kind"));
             p.parentKind = pk;
-            PUPPET_TRY(lv, member(pv, w, "label", false));
+            PUPPET_TRY_ASSIGN(lv, member(pv, w, "label", false));
             if (lv) {
-                PUPPET_TRY(label, string(*lv, w / "label", kMaxLabelLength));
+                PUPPET_TRY_ASSIGN(label, string(*lv, w / "label", kMaxLabelLength));
                 p.label = label;
             }
-            PUPPET_TRY(mV, member(pv, w, "mask", false));
+            PUPPET_TRY_ASSIGN(mV, member(pv, w, "mask", false));
             if (mV && !mV->is_null()) {
-                PUPPET_TRY(m, readMask(*mV, w / "mask", read));
+                PUPPET_TRY_ASSIGN(m, readMask(*mV, w / "mask", read));
                 p.mask = m;
             }
-            PUPPET_TRY(tV, member(pv, w, "translate", true));
-            PUPPET_TRY(t, translateFrom(*tV, w / "translate"));
+            PUPPET_TRY_ASSIGN(tV, member(pv, w, "translate", true));
+            PUPPET_TRY_ASSIGN(t, translateFrom(*tV, w / "translate"));
             p.translate = t;
-            PUPPET_TRY(dV, member(pv, w, "dir", true));
-            PUPPET_TRY(d, direction(*dV, w / "dir"));
+            PUPPET_TRY_ASSIGN(dV, member(pv, w, "dir", true));
+            PUPPET_TRY_ASSIGN(d, direction(*dV, w / "dir"));
             p.dir = d;
-            PUPPET_TRY(eV, member(pv, w, "enclosed", true));
-            PUPPET_TRY(e, boolean(*eV, w / "enclosed"));
+            PUPPET_TRY_ASSIGN(eV, member(pv, w, "enclosed", true));
+            PUPPET_TRY_ASSIGN(e, boolean(*eV, w / "enclosed"));
             p.enclosed = e;
-            PUPPET_TRY(hV, member(pv, w, "hide_on_back", true));
-            PUPPET_TRY(h, boolean(*hV, w / "hide_on_back"));
+            PUPPET_TRY_ASSIGN(hV, member(pv, w, "hide_on_back", true));
+            PUPPET_TRY_ASSIGN(h, boolean(*hV, w / "hide_on_back"));
             p.hideOnBack = h;
-            PUPPET_TRY(kl, member(pv, w, "transform_left", false));
+            PUPPET_TRY_ASSIGN(kl, member(pv, w, "transform_left", false));
             if (kl && !kl->is_null()) {
-                PUPPET_TRY(m, matrix9(*kl, w / "transform_left"));
+                PUPPET_TRY_ASSIGN(m, matrix9(*kl, w / "transform_left"));
                 p.transformLeft = toGlm(m);
             }
-            PUPPET_TRY(kr, member(pv, w, "transform_right", false));
+            PUPPET_TRY_ASSIGN(kr, member(pv, w, "transform_right", false));
             if (kr && !kr->is_null()) {
-                PUPPET_TRY(m, matrix9(*kr, w / "transform_right"));
+                PUPPET_TRY_ASSIGN(m, matrix9(*kr, w / "transform_right"));
                 p.transformRight = toGlm(m);
             }
             a.parts.push_back(std::move(p));
@@ -478,25 +471,25 @@ Result<Annotation> parseObject(const json& doc, const ImageReader& read) {
     }
 
     // source (optional: a document made by hand has none)
-    PUPPET_TRY(srcV, member(doc, top, "source", false));
+    PUPPET_TRY_ASSIGN(srcV, member(doc, top, "source", false));
     if (srcV) {
         const Where w = top / "source";
         if (!srcV->is_object()) {
             return bad(w, "expected an object");
         }
-        PUPPET_TRY(iv, member(*srcV, w, "image", false));
+        PUPPET_TRY_ASSIGN(iv, member(*srcV, w, "image", false));
         if (iv) {
-            PUPPET_TRY(img, string(*iv, w / "image", 4096));
+            PUPPET_TRY_ASSIGN(img, string(*iv, w / "image", 4096));
             a.source.image = img;
         }
-        PUPPET_TRY(sv, member(*srcV, w, "size", false));
+        PUPPET_TRY_ASSIGN(sv, member(*srcV, w, "size", false));
         if (sv) {
-            PUPPET_TRY(s, size2(*sv, w / "size", 1 << 16));
+            PUPPET_TRY_ASSIGN(s, size2(*sv, w / "size", 1 << 16));
             a.source.imageSize = s;
         }
-        PUPPET_TRY(hv, member(*srcV, w, "drawing_to_image", false));
+        PUPPET_TRY_ASSIGN(hv, member(*srcV, w, "drawing_to_image", false));
         if (hv) {
-            PUPPET_TRY(m, matrix9(*hv, w / "drawing_to_image"));
+            PUPPET_TRY_ASSIGN(m, matrix9(*hv, w / "drawing_to_image"));
             for (int k = 0; k < 9; ++k) {
                 a.source.drawingToImage.val[k] = m[static_cast<std::size_t>(k)];
             }

@@ -47,13 +47,6 @@ constexpr std::uint64_t kMaxName = 4096;
 constexpr std::uint64_t kMaxSegments = 256;
 
 // Reading helpers that turn a failed read into an early return.
-#define RIG_TRY(expr)                          \
-    do {                                       \
-        if (auto s_ = (expr); !s_) {           \
-            return tl::unexpected(s_.error()); \
-        }                                      \
-    } while (false)
-
 tl::unexpected<Error> bad(const std::string& what) {
     return fail(Errc::Corrupt, "rig file: " + what);
 }
@@ -322,18 +315,18 @@ void writeView(bin::Writer& w, const View& v) {
 Status readView(bin::Reader& r, View& v, std::size_t nTextures,
                 const std::vector<cv::Size>& textureSizes) {
     std::uint8_t side = 0;
-    RIG_TRY(r.get(side));
+    PUPPET_TRY(r.get(side));
     if (side != 1 && side != 2) {
         return bad("a view's side is not left or right");
     }
     v.side = static_cast<Dir>(side);
-    RIG_TRY(r.get(v.rootPx.x));
-    RIG_TRY(r.get(v.rootPx.y));
+    PUPPET_TRY(r.get(v.rootPx.x));
+    PUPPET_TRY(r.get(v.rootPx.y));
     if (!finite(v.rootPx)) {
         return bad("a view's root is not finite");
     }
     std::vector<glm::dvec2> joints;
-    RIG_TRY(r.getArray(joints, kJointCount));
+    PUPPET_TRY(r.getArray(joints, kJointCount));
     if (joints.size() != kJointCount) {
         return bad("a view has " + std::to_string(joints.size()) + " joints, not 16");
     }
@@ -344,7 +337,7 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
         v.joints[j] = joints[j];
     }
     std::vector<std::uint8_t> limbs;
-    RIG_TRY(r.getArray(limbs, 3 * kLimbCount));
+    PUPPET_TRY(r.getArray(limbs, 3 * kLimbCount));
     if (limbs.size() != 3 * kLimbCount) {
         return bad("a view's limbs table is incomplete");
     }
@@ -355,16 +348,16 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
         v.limbs[k / 3][k % 3] = static_cast<Joint>(limbs[k]);
     }
     std::uint64_t nVar = 0;
-    RIG_TRY(r.get(nVar));
+    PUPPET_TRY(r.get(nVar));
     if (nVar < 1 || nVar > kMaxVariants) {
         return bad("a view has " + std::to_string(nVar) + " variants (1 to 4 allowed)");
     }
     v.variants.resize(static_cast<std::size_t>(nVar));
     for (auto& var : v.variants) {
-        RIG_TRY(getDir(r, var.feet.dl));
-        RIG_TRY(getDir(r, var.feet.dr));
-        RIG_TRY(r.get(var.textureFront));
-        RIG_TRY(r.get(var.textureBack));
+        PUPPET_TRY(getDir(r, var.feet.dl));
+        PUPPET_TRY(getDir(r, var.feet.dr));
+        PUPPET_TRY(r.get(var.textureFront));
+        PUPPET_TRY(r.get(var.textureBack));
         for (int t : {var.textureFront, var.textureBack}) {
             if (t < 0 || static_cast<std::size_t>(t) >= nTextures) {
                 return bad("a variant names texture " + std::to_string(t) + " of " +
@@ -376,16 +369,16 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
             return bad("a variant's front and back textures differ in size");
         }
         Mesh& m = var.mesh;
-        RIG_TRY(r.getArray(m.rest, kMaxVertices));
-        RIG_TRY(r.getArray(m.uv, kMaxVertices));
-        RIG_TRY(r.getArray(m.triangles, 2 * kMaxVertices));
+        PUPPET_TRY(r.getArray(m.rest, kMaxVertices));
+        PUPPET_TRY(r.getArray(m.uv, kMaxVertices));
+        PUPPET_TRY(r.getArray(m.triangles, 2 * kMaxVertices));
         std::vector<std::int32_t> handle;
-        RIG_TRY(r.getArray(handle, kJointCount));
-        RIG_TRY(r.getArray(m.triBone, 2 * kMaxVertices));
-        RIG_TRY(r.getArray(m.triBoneDist, 2 * kMaxVertices));
-        RIG_TRY(r.getArray(m.triSeg, 2 * kMaxVertices));
-        RIG_TRY(r.getArray(var.handleVertices, kJointCount));
-        RIG_TRY(r.getArray(var.handleJoint, kJointCount));
+        PUPPET_TRY(r.getArray(handle, kJointCount));
+        PUPPET_TRY(r.getArray(m.triBone, 2 * kMaxVertices));
+        PUPPET_TRY(r.getArray(m.triBoneDist, 2 * kMaxVertices));
+        PUPPET_TRY(r.getArray(m.triSeg, 2 * kMaxVertices));
+        PUPPET_TRY(r.getArray(var.handleVertices, kJointCount));
+        PUPPET_TRY(r.getArray(var.handleJoint, kJointCount));
         const std::size_t nV = m.rest.size(), nF = m.triangles.size();
         if (nV < 3 || nF < 1) {
             return bad("a mesh has " + std::to_string(nV) + " vertices and " + std::to_string(nF) +
@@ -431,7 +424,7 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
         }
     }
     std::uint64_t nParts = 0;
-    RIG_TRY(r.get(nParts));
+    PUPPET_TRY(r.get(nParts));
     if (nParts > kMaxParts) {
         return bad(std::to_string(nParts) + " part layers exceed the limit");
     }
@@ -439,32 +432,32 @@ Status readView(bin::Reader& r, View& v, std::size_t nTextures,
     for (std::size_t i = 0; i < v.parts.size(); ++i) {
         PartLayer& p = v.parts[i];
         std::int32_t bx = 0, by = 0, bw = 0, bh = 0;
-        RIG_TRY(r.get(p.partId));
-        RIG_TRY(r.get(p.parentLayer));
-        RIG_TRY(r.get(p.maskedAncestor));
-        RIG_TRY(r.get(p.enclosingSegment));
-        RIG_TRY(r.get(p.texture));
-        RIG_TRY(r.get(bx));
-        RIG_TRY(r.get(by));
-        RIG_TRY(r.get(bw));
-        RIG_TRY(r.get(bh));
-        RIG_TRY(r.get(p.anchor.x));
-        RIG_TRY(r.get(p.anchor.y));
-        RIG_TRY(getDir(r, p.effDir));
-        RIG_TRY(getBool(r, p.mirrored));
+        PUPPET_TRY(r.get(p.partId));
+        PUPPET_TRY(r.get(p.parentLayer));
+        PUPPET_TRY(r.get(p.maskedAncestor));
+        PUPPET_TRY(r.get(p.enclosingSegment));
+        PUPPET_TRY(r.get(p.texture));
+        PUPPET_TRY(r.get(bx));
+        PUPPET_TRY(r.get(by));
+        PUPPET_TRY(r.get(bw));
+        PUPPET_TRY(r.get(bh));
+        PUPPET_TRY(r.get(p.anchor.x));
+        PUPPET_TRY(r.get(p.anchor.y));
+        PUPPET_TRY(getDir(r, p.effDir));
+        PUPPET_TRY(getBool(r, p.mirrored));
         std::uint8_t tr = 0;
-        RIG_TRY(r.get(tr));
+        PUPPET_TRY(r.get(tr));
         if (tr > 2) {
             return bad("a part's translate mode is " + std::to_string(tr));
         }
         p.translate = static_cast<annotation::Translate>(tr);
-        RIG_TRY(getBool(r, p.enclosed));
-        RIG_TRY(getBool(r, p.hideOnBack));
-        RIG_TRY(getBool(r, p.drawn));
-        RIG_TRY(r.get(p.depth));
-        RIG_TRY(getMat3(r, p.keyLeft));
-        RIG_TRY(getMat3(r, p.keyRight));
-        RIG_TRY(r.get(p.attachSegment));
+        PUPPET_TRY(getBool(r, p.enclosed));
+        PUPPET_TRY(getBool(r, p.hideOnBack));
+        PUPPET_TRY(getBool(r, p.drawn));
+        PUPPET_TRY(r.get(p.depth));
+        PUPPET_TRY(getMat3(r, p.keyLeft));
+        PUPPET_TRY(getMat3(r, p.keyRight));
+        PUPPET_TRY(r.get(p.attachSegment));
         const auto self = static_cast<std::int32_t>(i);
         if (p.parentLayer < -1 || p.parentLayer >= self || p.maskedAncestor < -1 ||
             p.maskedAncestor >= self) {
@@ -578,16 +571,16 @@ Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions&
     bin::Reader r(opened->payload);
     Rig rig;
     std::int32_t w = 0, h = 0;
-    RIG_TRY(r.getString(rig.name, kMaxName));
+    PUPPET_TRY(r.getString(rig.name, kMaxName));
     std::uint64_t nSeg = 0;
-    RIG_TRY(r.get(nSeg));
+    PUPPET_TRY(r.get(nSeg));
     if (nSeg > kMaxSegments) {
         return bad(std::to_string(nSeg) + " segments exceed the limit");
     }
     for (std::uint64_t i = 0; i < nSeg; ++i) {
         SegmentInfo s;
-        RIG_TRY(r.get(s.id));
-        RIG_TRY(r.get(s.parent));
+        PUPPET_TRY(r.get(s.id));
+        PUPPET_TRY(r.get(s.parent));
         rig.segments.push_back(s);
     }
     for (const auto& s : rig.segments) {
@@ -609,24 +602,24 @@ Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions&
             return bad("the segment hierarchy has a cycle");
         }
     }
-    RIG_TRY(r.get(w));
-    RIG_TRY(r.get(h));
+    PUPPET_TRY(r.get(w));
+    PUPPET_TRY(r.get(h));
     if (w <= 0 || h <= 0 || w > kMaxTextureSide || h > kMaxTextureSide) {
         return bad("drawing size " + std::to_string(w) + "x" + std::to_string(h));
     }
     rig.imageSize = cv::Size(w, h);
-    RIG_TRY(r.get(rig.rootPx.x));
-    RIG_TRY(r.get(rig.rootPx.y));
-    RIG_TRY(r.get(rig.heightPx));
-    RIG_TRY(r.get(rig.legLengthPx));
-    RIG_TRY(r.get(rig.background));
-    RIG_TRY(getBool(r, rig.viewsShared));
+    PUPPET_TRY(r.get(rig.rootPx.x));
+    PUPPET_TRY(r.get(rig.rootPx.y));
+    PUPPET_TRY(r.get(rig.heightPx));
+    PUPPET_TRY(r.get(rig.legLengthPx));
+    PUPPET_TRY(r.get(rig.background));
+    PUPPET_TRY(getBool(r, rig.viewsShared));
     if (!finite(rig.rootPx) || !(rig.heightPx > 0) || !std::isfinite(rig.heightPx) ||
         !std::isfinite(rig.legLengthPx) || rig.legLengthPx < 0) {
         return bad("the rig's root, height or leg length is not valid");
     }
     std::uint64_t nTex = 0;
-    RIG_TRY(r.get(nTex));
+    PUPPET_TRY(r.get(nTex));
     if (nTex > kMaxTextures) {
         return bad(std::to_string(nTex) + " textures exceed the limit");
     }
@@ -635,10 +628,10 @@ Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions&
     rig.textures.resize(static_cast<std::size_t>(nTex));
     for (auto& t : rig.textures) {
         std::int32_t ox = 0, oy = 0, tw = 0, th = 0;
-        RIG_TRY(r.get(ox));
-        RIG_TRY(r.get(oy));
-        RIG_TRY(r.get(tw));
-        RIG_TRY(r.get(th));
+        PUPPET_TRY(r.get(ox));
+        PUPPET_TRY(r.get(oy));
+        PUPPET_TRY(r.get(tw));
+        PUPPET_TRY(r.get(th));
         if (tw <= 0 || th <= 0 || tw > kMaxTextureSide || th > kMaxTextureSide || !originFits(ox) ||
             !originFits(oy)) {
             return bad("texture of " + std::to_string(tw) + "x" + std::to_string(th) + " at (" +
@@ -650,20 +643,20 @@ Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions&
                        std::to_string(kMaxTexturePixels >> 20) + " Mpx");  // before decoding
         }
         std::vector<std::uint8_t> png;
-        RIG_TRY(r.getArray(png, kMaxPngBytes));
-        RIG_TRY(decodePng(png, tw, th, t.rgba));
+        PUPPET_TRY(r.getArray(png, kMaxPngBytes));
+        PUPPET_TRY(decodePng(png, tw, th, t.rgba));
         t.origin = cv::Point(ox, oy);
         sizes.emplace_back(tw, th);
     }
     if (rig.background < -1 || rig.background >= static_cast<std::int32_t>(nTex)) {
         return bad("the background names texture " + std::to_string(rig.background));
     }
-    RIG_TRY(readView(r, rig.views[0], rig.textures.size(), sizes));
+    PUPPET_TRY(readView(r, rig.views[0], rig.textures.size(), sizes));
     if (rig.viewsShared) {
         rig.views[1] = rig.views[0];
         rig.views[1].side = Dir::Right;
     } else {
-        RIG_TRY(readView(r, rig.views[1], rig.textures.size(), sizes));
+        PUPPET_TRY(readView(r, rig.views[1], rig.textures.size(), sizes));
     }
     if (rig.views[0].side != Dir::Left || rig.views[1].side != Dir::Right) {
         return bad("the views are not [left, right]");
@@ -671,7 +664,7 @@ Result<Rig> decodeChecked(std::span<const std::uint8_t> file, const LoadOptions&
     if (!r.atEnd()) {
         return bad(std::to_string(r.remaining()) + " unexpected bytes after the last view");
     }
-    RIG_TRY(checkGeometry(rig));
+    PUPPET_TRY(checkGeometry(rig));
     if (options.factorize) {
         if (auto s = factorize(rig); !s) {
             return fail(Errc::Corrupt, "rig file: a mesh cannot be deformed: " + s.error().message);

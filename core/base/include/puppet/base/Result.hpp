@@ -59,3 +59,23 @@ inline tl::unexpected<Error> refuse(Refusal why, std::string message) {
 const char* name(Errc code);
 
 }  // namespace puppet
+
+// Returns the error of `expr` (a Status or a Result) from the enclosing function, which returns
+// a Status or a Result.
+#define PUPPET_TRY(expr)                                          \
+    do {                                                          \
+        if (auto puppetTry_ = (expr); !puppetTry_) {              \
+            return tl::unexpected(std::move(puppetTry_).error()); \
+        }                                                         \
+    } while (false)
+
+// `auto& var` = the value of the Result `expr`, or its error returned from the enclosing
+// function.
+#define PUPPET_TRY_ASSIGN(var, expr)                         \
+    auto var##Try_ = (expr);                                 \
+    if (!var##Try_) {                                        \
+        return tl::unexpected(std::move(var##Try_).error()); \
+    }                                                        \
+    auto& var = *var##Try_
+
+namespace puppet {}  // namespace puppet
