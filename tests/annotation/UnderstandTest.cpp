@@ -1,6 +1,7 @@
 // The whole understanding on synthetic drawings (known joints and parts) and on the
 // predecessor's real characters (their masks and joints as the reference).
 
+#include <array>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -285,6 +286,21 @@ TEST(Understand, RefusalsSayWhy) {
     }
 }
 
+// A 1200 x 1640 sheet askew on a dark table, its bottom out of the 2040 x 1800 photo.
+cv::Mat3b crookedOnATable(const cv::Mat3b& page, cv::Mat* pageToPhoto = nullptr) {
+    const std::array<cv::Point2f, 4> from = {cv::Point2f(0, 0), cv::Point2f(1200, 0),
+                                             cv::Point2f(1200, 1640), cv::Point2f(0, 1640)};
+    const std::array<cv::Point2f, 4> to = {cv::Point2f(310, 470), cv::Point2f(1545, 340),
+                                           cv::Point2f(1720, 2030), cv::Point2f(485, 2160)};
+    const cv::Mat h = cv::getPerspectiveTransform(from.data(), to.data());
+    cv::Mat3b photo(1800, 2040, cv::Vec3b(45, 55, 69));
+    cv::warpPerspective(page, photo, h, photo.size(), cv::INTER_LINEAR, cv::BORDER_TRANSPARENT);
+    if (pageToPhoto != nullptr) {
+        *pageToPhoto = h;
+    }
+    return photo;
+}
+
 TEST(Understand, ACrookedSheetRunningOutOfTheFrameKeepsTheChildsFigure) {
     // The sheet askew on a dark table, its bottom out of the photo: no outline, so the paper is
     // the sheet's region grown a little. The growth once took in a band of table whose dark edge
@@ -295,14 +311,8 @@ TEST(Understand, ACrookedSheetRunningOutOfTheFrameKeepsTheChildsFigure) {
     f.height = 700;
     f.stroke = 6;
     const auto truth = testing::drawFigure(page, f);
-    const std::array<cv::Point2f, 4> from = {cv::Point2f(0, 0), cv::Point2f(1200, 0),
-                                             cv::Point2f(1200, 1640), cv::Point2f(0, 1640)};
-    const std::array<cv::Point2f, 4> to = {cv::Point2f(310, 470), cv::Point2f(1545, 340),
-                                           cv::Point2f(1720, 2030), cv::Point2f(485, 2160)};
-    const cv::Mat pageToPhoto = cv::getPerspectiveTransform(from.data(), to.data());
-    cv::Mat3b photo(1800, 2040, cv::Vec3b(45, 55, 69));
-    cv::warpPerspective(page, photo, pageToPhoto, photo.size(), cv::INTER_LINEAR,
-                        cv::BORDER_TRANSPARENT);
+    cv::Mat pageToPhoto;
+    const cv::Mat3b photo = crookedOnATable(page, &pageToPhoto);
     auto u = understand(photo);
     ASSERT_TRUE(u) << u.error().message;
     EXPECT_EQ(u->pageKind, image::PageKind::Cropped);
@@ -314,31 +324,24 @@ TEST(Understand, ACrookedSheetRunningOutOfTheFrameKeepsTheChildsFigure) {
     EXPECT_FALSE(u->doubtful) << "the figure is whole";
 }
 
-TEST(Understand, AFigureCutByThePhotosEdgeIsDoubtful) {
-    // The same sheet, its figure drawn lower: the photo's bottom edge cuts its legs. Said, and
-    // a person should look (the kiosk shows its check screen first).
+TEST(Understand, AFigureCutByThePhotosEdgeIsSaidNotAskedAbout) {
+    // The same sheet, its figure drawn lower: the photo's bottom edge cuts its legs. Said; not
+    // doubtful (the kiosk's check screen first), since a sheet filling the photo with a figure
+    // drawn to its edge is what a document camera close to the sheet sees every time.
     cv::Mat3b page = testing::blankPage({1200, 1640}, {235, 240, 240});
     FigureSpec f;
     f.top = {600, 850};
     f.height = 700;
     f.stroke = 6;
     testing::drawFigure(page, f);
-    const std::array<cv::Point2f, 4> from = {cv::Point2f(0, 0), cv::Point2f(1200, 0),
-                                             cv::Point2f(1200, 1640), cv::Point2f(0, 1640)};
-    const std::array<cv::Point2f, 4> to = {cv::Point2f(310, 470), cv::Point2f(1545, 340),
-                                           cv::Point2f(1720, 2030), cv::Point2f(485, 2160)};
-    const cv::Mat pageToPhoto = cv::getPerspectiveTransform(from.data(), to.data());
-    cv::Mat3b photo(1800, 2040, cv::Vec3b(45, 55, 69));
-    cv::warpPerspective(page, photo, pageToPhoto, photo.size(), cv::INTER_LINEAR,
-                        cv::BORDER_TRANSPARENT);
-    auto u = understand(photo);
+    auto u = understand(crookedOnATable(page));
     ASSERT_TRUE(u) << u.error().message;
     bool cut = false;
     for (const auto& w : u->warnings) {
         cut = cut || w.find("figure cut off") != std::string::npos;
     }
     EXPECT_TRUE(cut);
-    EXPECT_TRUE(u->doubtful);
+    EXPECT_FALSE(u->doubtful);
 }
 
 TEST(Understand, ATexturedSurfaceIsNotAFigure) {

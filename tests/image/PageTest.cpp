@@ -1,3 +1,5 @@
+#include <array>
+
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
@@ -153,23 +155,37 @@ void PrintTo(const TemplateLayout& l, std::ostream* os) {
 }
 namespace {
 
+// The template sheet at 100 px per inch-ish (A4: 827 x 1169 px) with the standard figure on it,
+// photographed (1600 x 1250, no shadow) with its corners at `corners`; the sheet in `sheet`,
+// the sheet-to-photo homography in `truth`.
+cv::Mat3b photoOfTemplate(const TemplateLayout& layout, const std::array<cv::Point2f, 4>& corners,
+                          cv::Mat1b* sheet = nullptr, cv::Matx33d* truth = nullptr) {
+    const cv::Mat1b paper = renderTemplate(layout, 100.0);
+    if (sheet != nullptr) {
+        *sheet = paper;
+    }
+    cv::Mat3b page;
+    cv::cvtColor(paper, page, cv::COLOR_GRAY2BGR);
+    drawFigure(page, FigureSpec{{413, 250}, 700});
+    PhotoSpec s;
+    s.corners = corners;
+    s.size = {1600, 1250};
+    s.shadow = false;
+    return renderPhoto(page, s, truth);
+}
+
 TEST_P(TemplateSheet, MarkersGiveExactRegistration) {
     if (!haveTemplateSupport()) {
         GTEST_SKIP() << "built without OpenCV aruco";
     }
     const TemplateLayout layout = GetParam();
-    cv::Mat1b sheet = renderTemplate(layout, 100.0);  // A4: 827 x 1169 px
-    ASSERT_FALSE(sheet.empty());
-    cv::Mat3b page;
-    cv::cvtColor(sheet, page, cv::COLOR_GRAY2BGR);
-    drawFigure(page, FigureSpec{{413, 250}, 700});
-    PhotoSpec s;
-    s.corners = {cv::Point2f(450, 100), cv::Point2f(1200, 160), cv::Point2f(1260, 1150),
-                 cv::Point2f(380, 1120)};
-    s.size = {1600, 1250};
-    s.shadow = false;
+    cv::Mat1b sheet;
     cv::Matx33d truth;
-    const cv::Mat3b photo = renderPhoto(page, s, &truth);
+    const cv::Mat3b photo = photoOfTemplate(layout,
+                                            {cv::Point2f(450, 100), cv::Point2f(1200, 160),
+                                             cv::Point2f(1260, 1150), cv::Point2f(380, 1120)},
+                                            &sheet, &truth);
+    ASSERT_FALSE(sheet.empty());
     const auto found = findPage(photo);
     ASSERT_TRUE(found) << found.error().message;
     ASSERT_EQ(found->kind, PageKind::Template);
@@ -206,17 +222,10 @@ TEST(Page, ATemplateCutByTheFrameIsPaperOnlyWhereThePhotoSawIt) {
     if (!haveTemplateSupport()) {
         GTEST_SKIP() << "built without OpenCV aruco";
     }
-    const TemplateLayout layout;
-    cv::Mat1b sheet = renderTemplate(layout, 100.0);
-    cv::Mat3b page;
-    cv::cvtColor(sheet, page, cv::COLOR_GRAY2BGR);
-    drawFigure(page, FigureSpec{{413, 250}, 700});
-    PhotoSpec s;
-    s.corners = {cv::Point2f(450, 100), cv::Point2f(1200, 160), cv::Point2f(1780, 1150),
-                 cv::Point2f(380, 1120)};  // the bottom right runs out of the photo
-    s.size = {1600, 1250};
-    s.shadow = false;
-    const cv::Mat3b photo = renderPhoto(page, s);
+    // The bottom right runs out of the photo.
+    const cv::Mat3b photo =
+        photoOfTemplate(TemplateLayout{}, {cv::Point2f(450, 100), cv::Point2f(1200, 160),
+                                           cv::Point2f(1780, 1150), cv::Point2f(380, 1120)});
     const auto found = findPage(photo);
     ASSERT_TRUE(found) << found.error().message;
     ASSERT_EQ(found->kind, PageKind::Template);
@@ -286,17 +295,12 @@ TEST(Page, AStronglyTiltedTemplateIsStillRegistered) {
         GTEST_SKIP() << "built without OpenCV aruco";
     }
     const TemplateLayout layout;
-    cv::Mat1b sheet = renderTemplate(layout, 100.0);
-    cv::Mat3b page;
-    cv::cvtColor(sheet, page, cv::COLOR_GRAY2BGR);
-    drawFigure(page, FigureSpec{{413, 250}, 700});
-    PhotoSpec s;
-    s.corners = {cv::Point2f(560, 120), cv::Point2f(1040, 120), cv::Point2f(1400, 1180),
-                 cv::Point2f(200, 1180)};
-    s.size = {1600, 1250};
-    s.shadow = false;
+    cv::Mat1b sheet;
     cv::Matx33d truth;
-    const cv::Mat3b photo = renderPhoto(page, s, &truth);
+    const cv::Mat3b photo = photoOfTemplate(layout,
+                                            {cv::Point2f(560, 120), cv::Point2f(1040, 120),
+                                             cv::Point2f(1400, 1180), cv::Point2f(200, 1180)},
+                                            &sheet, &truth);
     const auto found = findTemplate(photo);
     ASSERT_TRUE(found);
     EXPECT_EQ(found->kind, PageKind::Template);

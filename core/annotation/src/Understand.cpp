@@ -99,10 +99,10 @@ Result<Understanding> understandImage(const cv::Mat3b& image, const UnderstandOp
         u.doubtful = true;
     } else if ((page->kind != image::PageKind::Cropped || page->cutOff) &&
                (box & cv::Rect(1, 1, work.cols - 2, work.rows - 2)) != box) {
+        // Said, not asked about: the kiosk photographs by itself only a drawing wholly in view,
+        // and a sheet that fills the photo (a document camera close to it) with a figure drawn
+        // to its edge would send every child to the check screen.
         u.warnings.push_back("figure cut off: it touches the edge of the page or photo");
-        // Where the sheet runs out of the photo, the photo's edge may cut the figure: a person
-        // should look (a figure drawn up to the edge of a sheet seen whole is only said).
-        u.doubtful = u.doubtful || page->cutOff;
     }
     // Said, not asked about: a figure's balloon or a framed picture beside it scores as high
     // (the fair-kids photo char4), and the child should not wait on a check for it.
