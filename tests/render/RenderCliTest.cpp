@@ -1,10 +1,12 @@
 // The shipped `puppet render` run headless as a test: PNG, GIF and MP4 output of the demo
 // character, and each bad input refused with the documented exit code.
 
+#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -225,6 +227,33 @@ TEST_F(RenderCli, AStoppedMovieLeavesNothingBehind) {
     renderer->reset();  // with its context current
     EXPECT_TRUE(fs::is_empty(out.path())) << fs::directory_iterator(out.path())->path();
 }
+
+#ifdef PUPPET_HAVE_MP4
+// Ctrl-C while an MP4 is being rendered: exit 128 + SIGINT, and neither the movie nor its
+// temporary file is left. The signal is sent once frames are being written (the temporary file
+// has grown), when the stop handler is in place.
+TEST_F(RenderCli, SigintStopsTheMovieAndLeavesNoFile) {
+    const ScratchDir out("puppet-render-sigint");
+    const fs::path err = *dir_ / "sigint-stderr.txt";
+    const std::string folder = out.path().string();
+    // Start the render; wait until the temporary MP4 has grown; Ctrl-C; its exit status.
+    const std::string script =
+        "\"" + std::string(PUPPET_CLI) + "\" render " + rigAndClip() +
+        " --size 64x64 --samples 0 --frames 0:100000 -o " + folder + "/stopped.mp4 2>" +
+        err.string() + " & pid=$!; " + "for i in $(seq 1200); do f=$(ls -A " + folder +
+        " | head -n 1); " + "if [ -n \"$f\" ] && [ -s \"" + folder +
+        "/$f\" ]; then break; fi; sleep 0.05; done; " + "kill -INT $pid; wait $pid";
+    const int status = std::system(("bash -c '" + script + "'").c_str());
+    ASSERT_TRUE(WIFEXITED(status));
+    EXPECT_EQ(WEXITSTATUS(status), 128 + SIGINT);
+    std::ifstream in(err);
+    std::stringstream said;
+    said << in.rdbuf();
+    EXPECT_NE(said.str().find("on a signal"), std::string::npos)
+        << "stopped by its handler, not killed: " << said.str();
+    EXPECT_TRUE(fs::is_empty(out.path())) << fs::directory_iterator(out.path())->path();
+}
+#endif
 
 }  // namespace
 }  // namespace puppet::testing

@@ -4,8 +4,8 @@
 // so stages can add commands without touching main.cpp.
 //
 // Exit codes shared by every command: 0 success, 1 unreadable or bad input, 2 usage error,
-// 3 "no figure" (annotate), 130 stopped by a signal (render). A failing command prints one line
-// on stderr saying why.
+// 3 "no figure" (annotate), 128 + the signal when stopped by one (render: 130 for SIGINT). A
+// failing command prints one line on stderr saying why.
 
 #include <cstdio>
 #include <functional>
@@ -20,7 +20,6 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitBadInput = 1;
 inline constexpr int kExitUsage = 2;
 inline constexpr int kExitNoFigure = 3;
-inline constexpr int kExitInterrupted = 130;  // 128 + SIGINT, as shells report it
 
 struct Command {
     std::string name;     // first word after `puppet`

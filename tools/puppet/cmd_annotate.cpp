@@ -133,8 +133,10 @@ int runAnnotate(int argc, char** argv) {
     a.source.image = input;
 
     const auto w0 = std::chrono::steady_clock::now();
-    // The two pictures beside the document are written first and committed after it: a failure
-    // anywhere leaves the folder as it was, never a new document beside an old mask.
+    // The two pictures beside the document are written first (under temporary names) and
+    // committed after it: a failure to write anything leaves the folder's files as they were
+    // (only the folder itself may be new); a rename failing after the document's would be
+    // said, and the pictures would be the earlier ones.
     const std::filesystem::path dir(outDir);
     const cv::Mat1b imageMask = annotation::maskInImage(a, img->size());
     std::vector<bin::PendingFile> pictures;

@@ -35,23 +35,27 @@ namespace {
 using namespace puppet;
 
 // A movie is at most an hour long and ends within a day of the clip's start: a mistyped
-// --frames must not fill the disk.
+// --frames (or a clip of many hours) must not fill the disk.
 constexpr double kMaxMovieSeconds = 3600;
 constexpr double kMaxEndSeconds = 24 * 3600;
 
-// Set by SIGINT, SIGTERM and SIGHUP: the movie stops after its frame and nothing is published
-// (no half-written MP4, no temporary file left behind).
+// The signal that asked the movie to stop (SIGINT, SIGTERM or SIGHUP), 0 while none has: the
+// movie stops after its frame, an MP4 or a GIF is not published and leaves no temporary file
+// (a PNG sequence keeps the frames already written). A second one, or one while the movie is
+// being finished, ends the program as usual (SA_RESETHAND; restored after the frames).
 volatile std::sig_atomic_t gStop = 0;
+constexpr int kStopSignals[] = {SIGINT, SIGTERM, SIGHUP};
 
-void onStopSignal(int) {
-    gStop = 1;
+void onStopSignal(int sig) {
+    gStop = sig;
 }
 
-void catchStopSignals() {
+void catchStopSignals(bool on) {
     struct sigaction sa {};
-    sa.sa_handler = onStopSignal;
+    sa.sa_handler = on ? onStopSignal : SIG_DFL;
+    sa.sa_flags = on ? static_cast<int>(SA_RESETHAND | SA_RESTART) : 0;
     sigemptyset(&sa.sa_mask);
-    for (int sig : {SIGINT, SIGTERM, SIGHUP}) {
+    for (int sig : kStopSignals) {
         sigaction(sig, &sa, nullptr);
     }
 }
@@ -126,6 +130,7 @@ int runRender(int argc, char** argv) {
     }
     if (!frames.empty() && (static_cast<double>(end - first) > kMaxMovieSeconds * fps ||
                             static_cast<double>(end) > kMaxEndSeconds * fps)) {
+        // (The default, one loop of the clip, is bounded below, once the clip is read.)
         return failWith(cli::kExitUsage, "--frames",
                         "'" + frames + "': at most an hour of frames (" +
                             std::to_string(static_cast<std::int64_t>(kMaxMovieSeconds * fps)) +
@@ -177,6 +182,11 @@ int runRender(int argc, char** argv) {
         // duration would show the first pose again and a looping GIF would stall on it.
         end = std::max<std::int64_t>(
             1, static_cast<std::int64_t>(std::ceil(clip->duration() * fps - 1e-9)));
+        if (static_cast<double>(end) > kMaxMovieSeconds * fps) {
+            return failWith(cli::kExitUsage, clipPath,
+                            "one loop of this clip is longer than an hour of video: choose the "
+                            "frames with --frames A:B");
+        }
     }
 
     scene::StageOptions stageOptions;
@@ -226,7 +236,7 @@ int runRender(int argc, char** argv) {
     movie.frames = {first, end};
     movie.fps = fps;
     int status = cli::kExitOk;
-    catchStopSignals();
+    catchStopSignals(true);
     {
         video::ProgressBar bar("rendering " + std::filesystem::path(out).filename().string());
         auto st = video::renderMovie(stage, **display, **renderer, **writer, movie,
@@ -234,8 +244,11 @@ int runRender(int argc, char** argv) {
                                          bar(done, total);
                                          return gStop == 0;
                                      });
+        catchStopSignals(false);
         if (!st && st.error().code == Errc::Cancelled) {
-            status = failWith(cli::kExitInterrupted, out, st.error().message + ", on a signal");
+            // 128 + the signal, as a shell reports a program it ended.
+            status =
+                failWith(128 + static_cast<int>(gStop), out, st.error().message + ", on a signal");
         } else if (!st) {
             status = failWith(cli::kExitBadInput, out, st.error().message);
         }

@@ -103,8 +103,8 @@ int runRigShow(int argc, char** argv) {
             write(stem + "_mask.png", mask);
             write(stem + "_front.png", front.rgba);
             write(stem + "_back.png", back.rgba);
-            // Twice the size to see the edges, unless that would pass 4096 px (a 16384 px
-            // texture would need 2 GB at twice the size).
+            // Twice the size to see the edges, up to 2048 px textures (a 16384 px one would need
+            // about 2 GB at twice its size; at its own size about 1 GB still).
             const int scale = std::max(front.rgba.cols, front.rgba.rows) <= 2048 ? 2 : 1;
             write(stem + "_mesh.png", wireframe(view, var, front, scale));
         }

@@ -349,7 +349,7 @@ CueReport findCues(Annotation& a) {
     if (!head.empty()) {
         marks = collect(head);
     }
-    if (marks.empty()) {
+    if (marks.empty() && pattern == 0) {
         // A face drawn on the body (a garlic, a candy corn: head and trunk are one): the figure
         // above the hips, the piece holding the torso.
         const int rootY =

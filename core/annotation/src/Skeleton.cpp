@@ -1039,8 +1039,10 @@ Result<SkeletonFit> fitSkeleton(const cv::Mat1b& mask, const SkeletonOptions& op
             p = cv::Point2d(q);
         }
     }
-    // And onto the mask itself: the working figure is up to a work pixel fatter (any coverage
-    // counts), so a joint on its rim can lie a few mask pixels outside the drawing.
+    // And onto the mask itself: the working figure can be up to a work pixel fatter (the pen
+    // lines put back with the rim pixels that join them, or any coverage counting), so a joint
+    // on its rim can lie a few mask pixels outside the drawing. The search is local; a joint
+    // with no figure pixel near (none is expected) stays where it is.
     const int snapReach = static_cast<int>(std::ceil(2.0 / s)) + 2;
     const cv::Rect all(0, 0, mask.cols, mask.rows);
     std::vector<cv::Point> near;

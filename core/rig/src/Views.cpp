@@ -330,7 +330,7 @@ private:
                 return fail(Errc::InvalidArgument,
                             "segment " + std::to_string(seg.id) + " mirrored about x = " +
                                 halfPixels(m2) + " (after its parents' mirrors) would lie " +
-                                std::to_string(need.x < 0 ? -need.x : need.br().x - a_.image.cols) +
+                                std::to_string(std::max(-need.x, need.br().x - a_.image.cols)) +
                                 " px off the drawing: its mirror axis is far from it");
             }
             grow(v_, need, {&sel});

@@ -199,8 +199,9 @@ void openOtherDevices(drivers::EventLoop& loop, Devices& d, const BoardConfig& b
 // Button timing, names and lines of the board as the drivers want them.
 std::vector<drivers::ButtonLine> buttonLines(const BoardConfig& board);
 // The camera settings of a board that does not script its camera, as openCamera() wants them:
-// V4L2 takes the largest still within the board's `still`, libcamera asks for it as it is (its
-// validate() moves it to the nearest size the sensor's pipeline offers).
+// V4L2 takes the largest still the camera offers within the board's `still`; libcamera the
+// sensor's whole picture within it and a preview of the sensor's aspect at least the board's
+// `preview` (LibcameraConfig).
 drivers::CameraConfig cameraConfig(const BoardConfig& board);
 
 }  // namespace puppet::firmware

@@ -70,12 +70,11 @@ const char* name(Errc code);
     } while (false)
 
 // `auto& var` = the value of the Result `expr`, or its error returned from the enclosing
-// function.
+// function. Several statements (it declares `var` and `var##Try_` in the enclosing block): use
+// it only as a statement of its own in a braced block.
 #define PUPPET_TRY_ASSIGN(var, expr)                         \
     auto var##Try_ = (expr);                                 \
     if (!var##Try_) {                                        \
         return tl::unexpected(std::move(var##Try_).error()); \
     }                                                        \
     auto& var = *var##Try_
-
-namespace puppet {}  // namespace puppet

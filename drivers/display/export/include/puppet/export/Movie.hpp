@@ -30,7 +30,8 @@ using ProgressFn = std::function<bool(std::int64_t done, std::int64_t total)>;
 
 // Renders frames [first, end) of `stage` on `display` (its size is the video's) with
 // `renderer` (created in the display's context) into `writer`, then finishes the writer.
-// Stopped by `progress`: Errc::Cancelled, the writer not finished (nothing is published).
+// Stopped by `progress`: Errc::Cancelled, the writer not finished (an MP4 or a GIF is not
+// published; a PNG sequence keeps the frames written).
 Status renderMovie(scene::Stage& stage, display::HeadlessDisplay& display,
                    render::Renderer& renderer, VideoWriter& writer, const MovieOptions& options,
                    const ProgressFn& progress = {});
