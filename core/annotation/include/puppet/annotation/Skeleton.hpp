@@ -5,7 +5,9 @@
 // and the two feet by the geometry of a standing figure (feet lowest, head above the pelvis, arms
 // branching from the trunk above the legs, limbs of similar lengths); shoulders and hips sit where
 // the limbs leave the trunk, elbows and knees halfway along them (spec 1.1 for the joint set;
-// `left_*` is the figure's own left, on the drawing's right).
+// `left_*` is the figure's own left, on the drawing's right). A stick figure's limbs drawn as
+// single pen lines, even a pixel or two wide, are limbs at that resolution too, not outline
+// noise to clean away.
 
 #include <array>
 #include <string>
