@@ -143,6 +143,31 @@ ImageFormat sniffImageFormat(std::span<const std::uint8_t> b) {
     return ImageFormat::Other;
 }
 
+bool pngHasTransparency(std::span<const std::uint8_t> head) {
+    if (sniffImageFormat(head) != ImageFormat::Png || head.size() < 26) {
+        return false;
+    }
+    if (head[25] == 4 || head[25] == 6) {
+        return true;
+    }
+    // Chunks: u32 length, 4-byte type, data, u32 CRC; the first is IHDR at byte 8.
+    for (std::size_t at = 8; at + 12 <= head.size();) {
+        const std::uint32_t length = be32(head, at);
+        const auto type = head.subspan(at + 4, 4);
+        const auto is = [&](const char* t) {
+            return std::equal(type.begin(), type.end(), t);
+        };
+        if (is("tRNS")) {
+            return true;
+        }
+        if (is("IDAT") || is("IEND") || length > head.size() - at - 12) {
+            return false;
+        }
+        at += 12 + std::size_t{length};
+    }
+    return false;
+}
+
 Result<ImageSize> encodedImageSize(std::span<const std::uint8_t> bytes) {
     switch (sniffImageFormat(bytes)) {
         case ImageFormat::Png:

@@ -1,4 +1,3 @@
-#include <algorithm>
 #include <cstdint>
 #include <span>
 #include <string>
@@ -13,42 +12,6 @@
 
 namespace puppet::image {
 namespace {
-
-std::uint32_t be32(std::span<const std::uint8_t> b, std::size_t at) {
-    return static_cast<std::uint32_t>(b[at]) << 24 | static_cast<std::uint32_t>(b[at + 1]) << 16 |
-           static_cast<std::uint32_t>(b[at + 2]) << 8 | static_cast<std::uint32_t>(b[at + 3]);
-}
-
-// A PNG with transparency: an alpha channel (IHDR colour type 4 or 6), or a tRNS chunk before
-// the image data (a palette or RGB image with transparent entries, as drawing apps export).
-// IMREAD_COLOR would drop it, and transparent pixels often hold black, so such files are read
-// with IMREAD_UNCHANGED, which gives them 4 channels (OpenCV expands tRNS to alpha for palette
-// and RGB images; a grey image's tRNS is dropped), and composited. Every other file is read with
-// IMREAD_COLOR, which applies the EXIF orientation (IMREAD_UNCHANGED would not).
-bool isPngWithAlpha(std::span<const std::uint8_t> head) {
-    if (sniffImageFormat(head) != ImageFormat::Png || head.size() < 26) {
-        return false;
-    }
-    if (head[25] == 4 || head[25] == 6) {
-        return true;
-    }
-    // Chunks: u32 length, 4-byte type, data, u32 CRC; the first is IHDR at byte 8.
-    for (std::size_t at = 8; at + 12 <= head.size();) {
-        const std::uint32_t length = be32(head, at);
-        const auto type = head.subspan(at + 4, 4);
-        const auto is = [&](const char* t) {
-            return std::equal(type.begin(), type.end(), t);
-        };
-        if (is("tRNS")) {
-            return true;
-        }
-        if (is("IDAT") || is("IEND") || length > head.size() - at - 12) {
-            return false;
-        }
-        at += 12 + std::size_t{length};
-    }
-    return false;
-}
 
 Status checkSide(const std::filesystem::path& path, int w, int h, const DecodeLimits& limits) {
     if (w > limits.maxSide || h > limits.maxSide) {
@@ -164,8 +127,12 @@ Result<cv::Mat> decodeImageFile(const std::filesystem::path& path, int flags,
 
 Result<cv::Mat3b> decodeImage(const std::vector<std::uint8_t>& bytes,
                               const std::filesystem::path& path) {
-    // PNG with alpha is read unchanged (see isPngWithAlpha).
-    const int flags = isPngWithAlpha(bytes) ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR;
+    // A PNG with transparency: IMREAD_COLOR would drop it, and transparent pixels often hold
+    // black, so it is read with IMREAD_UNCHANGED, which gives it 4 channels (OpenCV expands tRNS
+    // to alpha for palette and RGB images; a grey image's tRNS is dropped), and composited.
+    // Every other file is read with IMREAD_COLOR, which applies the EXIF orientation
+    // (IMREAD_UNCHANGED would not).
+    const int flags = pngHasTransparency(bytes) ? cv::IMREAD_UNCHANGED : cv::IMREAD_COLOR;
     auto decoded = decodeBytes(path, bytes, flags, DecodeLimits{});
     if (!decoded) {
         return tl::unexpected(decoded.error());

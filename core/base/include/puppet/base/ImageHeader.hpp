@@ -21,6 +21,11 @@ struct ImageSize {
 // Png or Jpeg from the signature; Other for anything else (or too short to tell).
 ImageFormat sniffImageFormat(std::span<const std::uint8_t> bytes);
 
+// A PNG with transparency: an alpha channel (IHDR colour type 4 or 6), or a tRNS chunk before
+// the image data (a palette or RGB image with transparent entries, as drawing apps export).
+// False for anything else, a damaged chunk list included.
+bool pngHasTransparency(std::span<const std::uint8_t> bytes);
+
 // The size from a PNG's or JPEG's header. Errors: Unsupported (another format), Corrupt (a PNG
 // or JPEG whose headers are damaged or give no size). Allocates only to report an error.
 Result<ImageSize> encodedImageSize(std::span<const std::uint8_t> bytes);
